@@ -1,0 +1,42 @@
+"""Input checks shared by the whole project: shapes and finiteness, with specific messages."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from gpm.errors import InputError
+
+
+def as_array(x: npt.ArrayLike, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """``x`` as a finite float array of exactly ``shape``, or :class:`InputError`."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be numeric, got {x!r}") from exc
+    if arr.shape != shape:
+        raise InputError(f"{name} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad)}): {arr!r}")
+    return arr
+
+
+def as_points(x: npt.ArrayLike, width: int, name: str) -> tuple[np.ndarray, bool]:
+    """``x`` of shape ``(width,)`` or ``(N, width)`` as a finite ``(N, width)`` array.
+
+    Returns:
+        The array with a leading batch axis, and whether the input had one.
+    """
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be numeric, got {x!r}") from exc
+    batched = arr.ndim == 2
+    if arr.ndim not in (1, 2) or arr.shape[-1] != width:
+        raise InputError(f"{name} must have shape ({width},) or (N, {width}), got {arr.shape}")
+    arr = np.atleast_2d(arr)
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad)})")
+    return arr, batched

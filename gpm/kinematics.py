@@ -1,0 +1,253 @@
+"""Closed-form kinematics of the three chains (SPEC.md section 2, eqs 1-4), batched in numpy.
+
+Angles are the paper's absolute angles theta = [ta1, ta2, ta3, tb1, tb2, tb3] [rad]. Each chain
+i reaches the end-effector point O = A_i + l e(ta_i) + l e(tb_i), with e(t) = (cos t, sin t).
+Its 2x2 Jacobian is J_i = l [e'(ta_i), e'(tb_i)], e'(t) = (-sin t, cos t), with
+det J_i = l^2 sin(tb_i - ta_i); the chain is at an inverse singularity (stretched or folded)
+when that sine vanishes.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from gpm.errors import SingularityError, WorkspaceError
+from gpm.params import RobotParams
+
+
+class JointTrajectory(NamedTuple):
+    """Joint positions [rad], velocities [rad/s] and accelerations [rad/s^2], each (N, 6)."""
+
+    theta: np.ndarray
+    dtheta: np.ndarray
+    ddtheta: np.ndarray
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    """Angle folded into (-pi, pi] [rad]."""
+    return np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
+
+
+def inverse_kinematics(
+    params: RobotParams, p: np.ndarray, modes: np.ndarray, tol: float = 1e-12
+) -> np.ndarray:
+    """Eqs 1-4 for a batch of points.
+
+    ta_i = atan2(y - ya_i, x - xa_i) + m_i arccos(d_i / 2l) (eq 1, m_i = +1 is the paper's
+    mode), d_i from eq 2, B_i from eq 4 and tb_i = atan2(y - yb_i, x - xb_i) (eq 3), returned
+    modulo 2 pi within pi of ta_i, so that tb_i - ta_i, the elbow's relative angle, is continuous.
+
+    Args:
+        params: Geometry.
+        p: End-effector points (N, 2) [m].
+        modes: Working mode m_i = +1 or -1 of each chain (3,).
+        tol: Relative tolerance on d_i = 2 l before a point counts as unreachable.
+
+    Returns:
+        theta (N, 6) [rad].
+
+    Raises:
+        WorkspaceError: a point is farther than 2 l from a base joint, or on a base joint.
+    """
+    l = params.length
+    base = np.asarray(params.base)
+    theta = np.empty((p.shape[0], 6))
+    for i in range(3):
+        rel = p - base[i]
+        d = np.hypot(rel[:, 0], rel[:, 1])
+        far = d > params.reach * (1.0 + tol)
+        near = d < 1e-9 * l
+        if np.any(far | near):
+            k = int(np.argmax(far | near))
+            why = "beyond the reach" if far[k] else "on the base joint, where eq 1 is undefined;"
+            raise WorkspaceError(
+                f"point {tuple(p[k].round(9))} m is unreachable by chain {i + 1}: its distance "
+                f"d={d[k]:.9g} m from A{i + 1}={tuple(base[i])} is {why} 2 l={params.reach:.9g} m"
+            )
+        ta = np.arctan2(rel[:, 1], rel[:, 0]) + modes[i] * np.arccos(np.minimum(d / params.reach, 1.0))
+        xb = base[i, 0] + l * np.cos(ta)
+        yb = base[i, 1] + l * np.sin(ta)
+        tb = np.arctan2(p[:, 1] - yb, p[:, 0] - xb)
+        theta[:, i] = ta
+        theta[:, 3 + i] = ta + _wrap(tb - ta)
+    return theta
+
+
+def elbows(params: RobotParams, theta_a: np.ndarray) -> np.ndarray:
+    """Elbow points B_i = A_i + l e(ta_i) (eq 4), (N, 3, 2) [m] for theta_a (N, 3)."""
+    base = np.asarray(params.base)
+    e = np.stack([np.cos(theta_a), np.sin(theta_a)], axis=-1)
+    return base[None] + params.length * e
+
+
+def chain_sines(theta: np.ndarray) -> np.ndarray:
+    """sin(tb_i - ta_i) (N, 3): det J_i / l^2, zero at a chain's inverse singularity."""
+    return np.sin(theta[:, 3:] - theta[:, :3])
+
+
+def check_regular(theta: np.ndarray, tol: float) -> None:
+    """Raise :class:`SingularityError` where a chain has |sin(tb_i - ta_i)| < tol."""
+    s = np.abs(chain_sines(theta))
+    if np.any(s < tol):
+        n, i = np.unravel_index(int(np.argmin(s)), s.shape)
+        raise SingularityError(
+            f"chain {i + 1} is at an inverse singularity (link Lb{i + 1} aligned with La{i + 1}): "
+            f"|sin(tb{i + 1} - ta{i + 1})|={s[n, i]:.3g} < tol={tol:.3g} at theta={theta[n].round(9)}"
+        )
+
+
+def velocity_map(params: RobotParams, theta: np.ndarray, tol: float) -> np.ndarray:
+    """G(theta) (N, 6, 2), dtheta = G dp, from [dta_i, dtb_i] = J_i^-1 dp.
+
+    J_i^-1 = 1 / (l sin(tb_i - ta_i)) [[cos tb_i, sin tb_i], [-cos ta_i, -sin ta_i]]. Every
+    column of G is a constraint-consistent motion, so A(theta) G(theta) = 0 (eq 20).
+    """
+    check_regular(theta, tol)
+    ta, tb = theta[:, :3], theta[:, 3:]
+    inv = 1.0 / (params.length * np.sin(tb - ta))
+    G = np.empty((theta.shape[0], 6, 2))
+    G[:, :3, 0] = np.cos(tb) * inv
+    G[:, :3, 1] = np.sin(tb) * inv
+    G[:, 3:, 0] = -np.cos(ta) * inv
+    G[:, 3:, 1] = -np.sin(ta) * inv
+    return G
+
+
+def joint_trajectory(
+    params: RobotParams,
+    p: np.ndarray,
+    dp: np.ndarray,
+    ddp: np.ndarray,
+    modes: np.ndarray,
+    tol: float,
+) -> JointTrajectory:
+    """theta, dtheta, ddtheta from p, dp, ddp analytically (eqs 1-4 differentiated).
+
+    dtheta = G dp, and from J_i ddq_i + dJ_i dq_i = ddp with
+    dJ_i dq_i = -l (e(ta_i) dta_i^2 + e(tb_i) dtb_i^2):
+    ddq_i = J_i^-1 (ddp + l (e(ta_i) dta_i^2 + e(tb_i) dtb_i^2)).
+    """
+    theta = inverse_kinematics(params, p, modes)
+    G = velocity_map(params, theta, tol)
+    dtheta = np.einsum("nij,nj->ni", G, dp)
+    l = params.length
+    ta, tb = theta[:, :3], theta[:, 3:]
+    dta, dtb = dtheta[:, :3], dtheta[:, 3:]
+    rhs = ddp[:, None, :] + l * (
+        np.stack([np.cos(ta), np.sin(ta)], -1) * dta[..., None] ** 2
+        + np.stack([np.cos(tb), np.sin(tb)], -1) * dtb[..., None] ** 2
+    )  # (N, 3, 2)
+    inv = 1.0 / (l * np.sin(tb - ta))
+    ddtheta = np.empty_like(theta)
+    ddtheta[:, :3] = (np.cos(tb) * rhs[..., 0] + np.sin(tb) * rhs[..., 1]) * inv
+    ddtheta[:, 3:] = -(np.cos(ta) * rhs[..., 0] + np.sin(ta) * rhs[..., 1]) * inv
+    return JointTrajectory(theta, dtheta, ddtheta)
+
+
+class ForwardKinematics(NamedTuple):
+    """End-effector from the three measured active angles.
+
+    Attributes:
+        p: End-effector point O (2,) [m], from the two chains ``pair``.
+        theta: All six angles (6,) [rad]; the passive ones follow from O.
+        residual: | |O - B_k| - l | for the redundant chain k not in ``pair`` [m]; zero for
+            measurements consistent with the closed loop.
+        pair: The two chains (0-based) whose elbow circles were intersected.
+    """
+
+    p: np.ndarray
+    theta: np.ndarray
+    residual: float
+    pair: tuple[int, int]
+
+
+def forward_kinematics(
+    params: RobotParams, theta_a: np.ndarray, modes: np.ndarray
+) -> ForwardKinematics:
+    """O as the intersection of the circles of radius l about two elbows B_i, B_j (eq 4).
+
+    O = (B_i + B_j) / 2 +/- sqrt(l^2 - h^2) n, with h = |B_j - B_i| / 2 and n the unit normal
+    of B_j - B_i; the sign is the one for which chain i's elbow bends as its working mode says
+    (sign of sin(tb_i - ta_i) = -m_i). The pair is the one whose distal links are farthest from
+    parallel (best conditioned); the third chain gives the consistency residual.
+
+    Raises:
+        WorkspaceError: no pair of elbows is within 2 l of each other (angles inconsistent).
+        SingularityError: every pair of distal links is parallel (direct singularity).
+    """
+    l = params.length
+    B = elbows(params, theta_a[None])[0]
+    best = None
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        chord = B[j] - B[i]
+        h = 0.5 * np.hypot(*chord)
+        if h > l or h < 1e-12:
+            continue
+        s = np.sqrt(l * l - h * h)
+        n = np.array([-chord[1], chord[0]]) / (2.0 * h)
+        mid = 0.5 * (B[i] + B[j])
+        for sign in (1.0, -1.0):
+            o = mid + sign * s * n
+            ri, rj = o - B[i], o - B[j]
+            ai = B[i] - np.asarray(params.base[i])
+            bend = ai[0] * ri[1] - ai[1] * ri[0]  # l^2 sin(tb_i - ta_i)
+            if np.sign(bend) == -modes[i] or abs(bend) < 1e-15:
+                # distal links Lb_i, Lb_j: conditioning |sin| of the angle between them
+                quality = abs(ri[0] * rj[1] - ri[1] * rj[0]) / (l * l)
+                if best is None or quality > best[0]:
+                    best = (quality, o, (i, j))
+                break
+    if best is None:
+        raise WorkspaceError(
+            f"active angles {np.asarray(theta_a).round(9)} rad do not close any loop: every pair "
+            f"of elbows is more than 2 l={params.reach:.9g} m apart"
+        )
+    quality, o, pair = best
+    if quality < 1e-9:
+        raise SingularityError(
+            f"active angles {np.asarray(theta_a).round(9)} rad put all distal links parallel "
+            f"(direct singularity): the end-effector is not determined"
+        )
+    k = 3 - pair[0] - pair[1]
+    residual = abs(float(np.hypot(*(o - B[k]))) - l)
+    theta = np.empty(6)
+    theta[:3] = theta_a
+    rel = o[None, :] - B
+    tb = np.arctan2(rel[:, 1], rel[:, 0])
+    theta[3:] = theta_a + _wrap(tb - theta_a)
+    return ForwardKinematics(o, theta, residual, pair)
+
+
+class Singularity(NamedTuple):
+    """Singularity measures at a pose (SPEC.md section 2; Gosselin and Angeles 1990).
+
+    The active-joint velocities are dta = G_a dp with G_a = diag(1 / (l sin(tb_i - ta_i))) E,
+    E the 3x2 matrix of rows e(tb_i)^T (eq 4 differentiated: e(tb_i)^T dO = l sin(tb_i - ta_i) dta_i).
+
+    Attributes:
+        chain_sines: |sin(tb_i - ta_i)| (3,): zero at chain i's inverse singularity.
+        cond_active: Condition number of G_a (3x2), the three-motor mechanism.
+        cond_pairs: Condition numbers of the 2x2 rows (1,2), (1,3), (2,3) of G_a: the
+            two-chain sub-mechanisms; inf at their direct singularity (Lb_i parallel to Lb_j).
+    """
+
+    chain_sines: np.ndarray
+    cond_active: float
+    cond_pairs: np.ndarray
+
+
+PAIRS = ((0, 1), (0, 2), (1, 2))
+
+
+def singularity(params: RobotParams, theta: np.ndarray) -> Singularity:
+    """Singularity measures of a pose theta (6,)."""
+    sines = np.sin(theta[3:] - theta[:3])
+    E = np.stack([np.cos(theta[3:]), np.sin(theta[3:])], axis=1)
+    with np.errstate(divide="ignore"):
+        Ga = E / (params.length * sines[:, None])
+    if not np.all(np.isfinite(Ga)):
+        return Singularity(np.abs(sines), np.inf, np.full(3, np.inf))
+    pairs = np.array([np.linalg.cond(Ga[list(pr)]) for pr in PAIRS])
+    return Singularity(np.abs(sines), float(np.linalg.cond(Ga)), pairs)

@@ -1,0 +1,236 @@
+"""The GPM2002 as a Pinocchio model of three serial chains closed by loop constraints.
+
+Pinocchio loads the URDF tree (:mod:`gpm.urdf`); the loop closure of eq 18 is declared with two
+``RigidConstraintModel`` point constraints (tip of chain 2, and of chain 3, on the tip of chain 1),
+expressed in ``LOCAL_WORLD_ALIGNED`` so that their x, y rows are dH/dq of eq 18. The z rows of a
+3-D point constraint are identically zero on this planar mechanism and are dropped.
+
+Coordinates. Pinocchio's ``q`` holds, per chain, the base angle and the elbow's relative angle:
+q = [ta1, tb1 - ta1, ta2, tb2 - ta2, ta3, tb3 - ta3]; the paper's theta (SPEC.md section 1)
+holds absolute angles. Both are related by a constant matrix, q = T theta, hence v = T dtheta,
+a = T ddtheta, and, by invariance of power tau_q^T v = tau^T dtheta, tau = T^T tau_q. So
+M = T^T M_q T, C = T^T C_q T and A = A_q T.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from gpm import kinematics as kin
+from gpm._validate import as_array, as_points
+from gpm.errors import InputError, SingularityError
+from gpm.params import GPM2002, RobotParams
+from gpm.urdf import default_urdf_path, write_urdf
+
+CONSTRAINT_ROWS = np.array([0, 1, 3, 4])
+"""Rows x, y of the two 3-D point constraints, in the order of H in eq 18."""
+
+
+class Robot:
+    """The closed-chain GPM2002 (or any parameter set of the same architecture).
+
+    Args:
+        params: Geometry and link data; the paper's GPM2002 (SPEC.md section 1, Table 1) by default.
+        modes: Working mode of each chain, +1 for the paper's "+ arccos" of eq 1, or -1.
+        singular_tol: A chain counts as singular where |sin(tb_i - ta_i)| is below this.
+
+    Attributes:
+        params: The parameter record.
+        model: Pinocchio model of the open tree, loaded from URDF.
+        data: Its Pinocchio data.
+        constraint_models: The two loop closures (``RigidConstraintModel``).
+        constraint_datas: Their data.
+        T: 6x6 matrix with q = T theta.
+    """
+
+    def __init__(
+        self,
+        params: RobotParams | None = None,
+        modes: npt.ArrayLike = (1, 1, 1),
+        singular_tol: float = 1e-6,
+    ) -> None:
+        self.params = GPM2002 if params is None else params
+        if not isinstance(self.params, RobotParams):
+            raise InputError(f"params must be a gpm.RobotParams, got {type(params).__name__}")
+        m = np.asarray(modes, dtype=float)
+        if m.shape != (3,) or not np.all(np.isin(m, (-1.0, 1.0))):
+            raise InputError(f"modes must be three values in {{+1, -1}}, got {modes!r}")
+        self.modes = m
+        self.singular_tol = float(singular_tol)
+        if self.params == GPM2002 and default_urdf_path().is_file():
+            self.model = pin.buildModelFromUrdf(str(default_urdf_path()))
+        else:
+            self.model = pin.buildModelFromXML(write_urdf(self.params))
+        self.data = self.model.createData()
+        self.T = np.zeros((6, 6))
+        for i in range(3):
+            ia = self.model.joints[self.model.getJointId(f"a{i + 1}")].idx_q
+            ib = self.model.joints[self.model.getJointId(f"b{i + 1}")].idx_q
+            self.T[ia, i] = 1.0
+            self.T[ib, 3 + i] = 1.0
+            self.T[ib, i] = -1.0
+        self.T_inv = np.linalg.inv(self.T)
+        self.tip_frames = [self.model.getFrameId(f"tip{i + 1}") for i in range(3)]
+        elbow = [self.model.getJointId(f"b{i + 1}") for i in range(3)]
+        tip = pin.SE3(np.eye(3), np.array([self.params.length, 0.0, 0.0]))
+        self.constraint_models = [
+            pin.RigidConstraintModel(
+                pin.ContactType.CONTACT_3D,
+                self.model,
+                elbow[0],
+                tip,
+                elbow[k],
+                tip,
+                pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+            )
+            for k in (1, 2)
+        ]
+        self.constraint_datas = [cm.createData() for cm in self.constraint_models]
+        pin.initConstraintDynamics(self.model, self.data, self.constraint_models, self.constraint_datas)
+        # mu > 0: the zero z rows make the 6x6 constraint Jacobian rank 4 (PINOCCHIO4.md).
+        self.prox_settings = pin.ProximalSettings(1e-12, 1e-12, 20)
+
+    # ---------------------------------------------------------------- coordinates
+    def to_q(self, theta: npt.ArrayLike) -> np.ndarray:
+        """Pinocchio configuration q = T theta (also v from dtheta, a from ddtheta)."""
+        return self.T @ as_array(theta, (6,), "theta")
+
+    def from_q(self, q: npt.ArrayLike) -> np.ndarray:
+        """Paper angles theta = T^-1 q (also dtheta from v, ddtheta from a)."""
+        return self.T_inv @ as_array(q, (6,), "q")
+
+    def tau_from_pin(self, tau_q: npt.ArrayLike) -> np.ndarray:
+        """Generalized forces in paper coordinates, tau = T^T tau_q [N m]."""
+        return self.T.T @ as_array(tau_q, (6,), "tau_q")
+
+    def tau_to_pin(self, tau: npt.ArrayLike) -> np.ndarray:
+        """Generalized forces in Pinocchio coordinates, tau_q = T^-T tau [N m]."""
+        return self.T_inv.T @ as_array(tau, (6,), "tau")
+
+    # ---------------------------------------------------------------- kinematics
+    def inverse_kinematics(self, p: npt.ArrayLike, modes: npt.ArrayLike | None = None) -> np.ndarray:
+        """Joint angles of end-effector points (eqs 1-4).
+
+        Args:
+            p: Point (2,) or points (N, 2) [m].
+            modes: Working modes (3,) overriding the robot's.
+
+        Returns:
+            theta (6,) or (N, 6) [rad].
+
+        Raises:
+            WorkspaceError: a point is out of reach of a chain (names point, chain, d and 2 l).
+        """
+        pts, batched = as_points(p, 2, "p")
+        m = self.modes if modes is None else np.asarray(modes, dtype=float)
+        theta = kin.inverse_kinematics(self.params, pts, m)
+        return theta if batched else theta[0]
+
+    def forward_kinematics(self, theta_a: npt.ArrayLike) -> kin.ForwardKinematics:
+        """End-effector and passive angles from the three active angles [rad]."""
+        return kin.forward_kinematics(self.params, as_array(theta_a, (3,), "theta_a"), self.modes)
+
+    def end_effector(self, theta: npt.ArrayLike) -> np.ndarray:
+        """Tip of chain 1, O (2,) [m], computed by Pinocchio's frame kinematics."""
+        pin.framesForwardKinematics(self.model, self.data, self.to_q(theta))
+        return self.data.oMf[self.tip_frames[0]].translation[:2].copy()
+
+    def velocity_map(self, theta: npt.ArrayLike) -> np.ndarray:
+        """G(theta) (6, 2) with dtheta = G dp and A G = 0 [rad/m].
+
+        Raises:
+            SingularityError: a chain is at (or within ``singular_tol`` of) an inverse singularity.
+        """
+        th = as_array(theta, (6,), "theta")
+        return kin.velocity_map(self.params, th[None], self.singular_tol)[0]
+
+    def joint_trajectory(
+        self, p: npt.ArrayLike, dp: npt.ArrayLike, ddp: npt.ArrayLike
+    ) -> kin.JointTrajectory:
+        """theta, dtheta, ddtheta (N, 6) from p [m], dp [m/s], ddp [m/s^2] (N, 2), analytically."""
+        pts, _ = as_points(p, 2, "p")
+        vel, _ = as_points(dp, 2, "dp")
+        acc, _ = as_points(ddp, 2, "ddp")
+        if not (pts.shape == vel.shape == acc.shape):
+            raise InputError(f"p, dp, ddp must have equal shapes, got {pts.shape}, {vel.shape}, {acc.shape}")
+        return kin.joint_trajectory(self.params, pts, vel, acc, self.modes, self.singular_tol)
+
+    def singularity(self, theta: npt.ArrayLike) -> kin.Singularity:
+        """Conditioning of the active-joint Jacobian and of each two-chain sub-mechanism."""
+        return kin.singularity(self.params, as_array(theta, (6,), "theta"))
+
+    # ---------------------------------------------------------------- dynamics
+    def mass_matrix(self, theta: npt.ArrayLike) -> np.ndarray:
+        """M(theta) (6x6, eq 16) [kg m^2], from Pinocchio's CRBA."""
+        Mq = pin.crba(self.model, self.data, self.to_q(theta))
+        Mq = np.triu(Mq) + np.triu(Mq, 1).T  # crba fills the upper triangle only
+        return self.T.T @ Mq @ self.T
+
+    def coriolis_matrix(self, theta: npt.ArrayLike, dtheta: npt.ArrayLike) -> np.ndarray:
+        """C(theta, dtheta) (6x6, eq 17) [kg m^2/s], from Pinocchio (M ddtheta + C dtheta = tau)."""
+        q, v = self.to_q(theta), self.T @ as_array(dtheta, (6,), "dtheta")
+        return self.T.T @ pin.computeCoriolisMatrix(self.model, self.data, q, v) @ self.T
+
+    def constraint_residual(self, theta: npt.ArrayLike) -> np.ndarray:
+        """H(theta) (4,, eq 18) [m]: tip 1 minus tip 2, tip 1 minus tip 3, from frame kinematics."""
+        pin.framesForwardKinematics(self.model, self.data, self.to_q(theta))
+        o1, o2, o3 = (self.data.oMf[f].translation[:2] for f in self.tip_frames)
+        return np.concatenate([o1 - o2, o1 - o3])
+
+    def _constraint_jacobian_q(self, q: np.ndarray) -> np.ndarray:
+        pin.computeJointJacobians(self.model, self.data, q)
+        for cm, cd in zip(self.constraint_models, self.constraint_datas, strict=True):
+            cm.calc(self.model, self.data, cd)  # else getConstraintsJacobian is stale
+        J = pin.getConstraintsJacobian(self.model, self.data, self.constraint_models, self.constraint_datas)
+        return J[CONSTRAINT_ROWS]
+
+    def constraint_jacobian(self, theta: npt.ArrayLike) -> np.ndarray:
+        """A(theta) = dH/dtheta (4x6, eqs 19-20) [m/rad], from Pinocchio's constraint Jacobian."""
+        return self._constraint_jacobian_q(self.to_q(theta)) @ self.T
+
+    def projector(self, theta: npt.ArrayLike) -> np.ndarray:
+        """P = I - A^T (A M^-1 A^T)^-1 A M^-1 (eq 22), which annihilates A^T lambda."""
+        A = self.constraint_jacobian(theta)
+        M = self.mass_matrix(theta)
+        MinvAt = np.linalg.solve(M, A.T)
+        S = A @ MinvAt
+        if np.linalg.cond(S) > 1e12:
+            raise SingularityError(f"A M^-1 A^T is singular at theta={np.asarray(theta).round(9)}")
+        return np.eye(6) - A.T @ np.linalg.solve(S, MinvAt.T)
+
+    def forward_dynamics(
+        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, tau_a: npt.ArrayLike
+    ) -> np.ndarray:
+        """Constrained accelerations ddtheta (6,) [rad/s^2] for active torques tau_a (3,) [N m].
+
+        Solves M ddtheta + C dtheta = tau + A^T lambda with A ddtheta + dA dtheta = 0 (eq 15,
+        no friction; eq 18 twice differentiated) by Pinocchio's ``constraintDynamics``.
+
+        Raises:
+            SingularityError: two or more chains are singular, so A loses rank.
+        """
+        th = as_array(theta, (6,), "theta")
+        tau = np.zeros(6)
+        tau[:3] = as_array(tau_a, (3,), "tau_a")
+        sines = np.abs(kin.chain_sines(th[None])[0])
+        if np.count_nonzero(sines < self.singular_tol) > 1:
+            raise SingularityError(
+                f"chains {np.flatnonzero(sines < self.singular_tol) + 1} are singular at theta={th.round(9)}: "
+                f"the loop-closure Jacobian A loses rank"
+            )
+        a = pin.constraintDynamics(
+            self.model,
+            self.data,
+            self.T @ th,
+            self.T @ as_array(dtheta, (6,), "dtheta"),
+            self.T_inv.T @ tau,
+            self.constraint_models,
+            self.constraint_datas,
+            self.prox_settings,
+        )
+        return self.T_inv @ a
+
+    def __repr__(self) -> str:
+        return f"Robot(params={self.params!r}, modes={tuple(int(m) for m in self.modes)})"
