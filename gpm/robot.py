@@ -173,6 +173,18 @@ class Robot:
         q, v = self.to_q(theta), self.T @ as_array(dtheta, (6,), "dtheta")
         return self.T.T @ pin.computeCoriolisMatrix(self.model, self.data, q, v) @ self.T
 
+    def inverse_dynamics(
+        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike
+    ) -> np.ndarray:
+        """D = M ddtheta + C dtheta (6,) [N m] of the open chains (eqs 15-17, eq 24's D), by RNEA.
+
+        Gravity is along -z, normal to the plane of motion: it exerts no torque about the z axes.
+        """
+        q = self.to_q(theta)
+        v = self.T @ as_array(dtheta, (6,), "dtheta")
+        a = self.T @ as_array(ddtheta, (6,), "ddtheta")
+        return self.T.T @ pin.rnea(self.model, self.data, q, v, a)
+
     def constraint_residual(self, theta: npt.ArrayLike) -> np.ndarray:
         """H(theta) (4,, eq 18) [m]: tip 1 minus tip 2, tip 1 minus tip 3, from frame kinematics."""
         pin.framesForwardKinematics(self.model, self.data, self.to_q(theta))
