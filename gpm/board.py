@@ -100,9 +100,7 @@ class Friction:
             raise ParameterError(f"friction fv={self.fv} and fs={self.fs} must be >= 0")
 
     @classmethod
-    def from_table2(
-        cls, fv: npt.ArrayLike, d_plus_fs: npt.ArrayLike, d_minus_fs: npt.ArrayLike
-    ) -> Friction:
+    def from_table2(cls, fv: npt.ArrayLike, d_plus_fs: npt.ArrayLike, d_minus_fs: npt.ArrayLike) -> Friction:
         """From the rows of Table 2: fs = ((d+fs) - (d-fs)) / 2, d = ((d+fs) + (d-fs)) / 2."""
         up, lo = np.asarray(d_plus_fs, dtype=float), np.asarray(d_minus_fs, dtype=float)
         return cls(fv=tuple(np.asarray(fv, float)), fs=tuple((up - lo) / 2), d=tuple((up + lo) / 2))
@@ -126,3 +124,12 @@ TABLE2 = Friction.from_table2(
     fv=(1425.5, 2363.1, 1947.0), d_plus_fs=(625.4, 392.6, 417.8), d_minus_fs=(-923.6, -567.8, -651.6)
 )
 """Table 2's friction, as identified on the real robot (board units, velocity in rad/s)."""
+
+
+def scaled_friction(friction: Friction, fv: float = 1.0, fs: float = 1.0, d: float = 1.0) -> Friction:
+    """A copy of ``friction`` with fv, fs and d multiplied by the given factors."""
+    return Friction(
+        fv=tuple(x * fv for x in friction.fv),
+        fs=tuple(x * fs for x in friction.fs),
+        d=tuple(x * d for x in friction.d),
+    )

@@ -163,9 +163,7 @@ class ForwardKinematics(NamedTuple):
     pair: tuple[int, int]
 
 
-def forward_kinematics(
-    params: RobotParams, theta_a: np.ndarray, modes: np.ndarray
-) -> ForwardKinematics:
+def forward_kinematics(params: RobotParams, theta_a: np.ndarray, modes: np.ndarray) -> ForwardKinematics:
     """O as the intersection of the circles of radius l about two elbows B_i, B_j (eq 4).
 
     O = (B_i + B_j) / 2 +/- sqrt(l^2 - h^2) n, with h = |B_j - B_i| / 2 and n the unit normal

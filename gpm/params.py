@@ -100,3 +100,19 @@ class RobotParams:
 
 GPM2002 = RobotParams()
 """The GPM2002 with the paper's geometry (section 1) and Table 1."""
+
+
+def scaled(params: RobotParams, mass: float = 1.0, inertia: float = 1.0, com: float = 1.0) -> RobotParams:
+    """A copy with every link's mass, inertia and COM distance multiplied by the given factors.
+
+    Used to give a controller a nominal model that differs from the plant's truth in a stated way.
+    """
+
+    def one(link: LinkParams) -> LinkParams:
+        return LinkParams(mass=link.mass * mass, com=link.com * com, inertia=link.inertia * inertia)
+
+    return replace(
+        params,
+        links_a=tuple(one(x) for x in params.links_a),
+        links_b=tuple(one(x) for x in params.links_b),
+    )

@@ -229,8 +229,8 @@ class Robot:
         sines = np.abs(kin.chain_sines(th[None])[0])
         if np.count_nonzero(sines < self.singular_tol) > 1:
             raise SingularityError(
-                f"chains {np.flatnonzero(sines < self.singular_tol) + 1} are singular at theta={th.round(9)}: "
-                f"the loop-closure Jacobian A loses rank"
+                f"chains {np.flatnonzero(sines < self.singular_tol) + 1} are singular at "
+                f"theta={th.round(9)}: the loop-closure Jacobian A loses rank"
             )
         a = pin.constraintDynamics(
             self.model,
