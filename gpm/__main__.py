@@ -1,0 +1,5 @@
+"""``python -m gpm``: the command line."""
+
+from gpm.cli import main
+
+raise SystemExit(main())
