@@ -18,7 +18,7 @@ def as_array(x: npt.ArrayLike, shape: tuple[int, ...], name: str) -> np.ndarray:
         raise InputError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad)}): {arr!r}")
+        raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad.tolist())}): {arr!r}")
     return arr
 
 
@@ -38,5 +38,5 @@ def as_points(x: npt.ArrayLike, width: int, name: str) -> tuple[np.ndarray, bool
     arr = np.atleast_2d(arr)
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad)})")
+        raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad.tolist())})")
     return arr, batched

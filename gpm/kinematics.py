@@ -63,8 +63,8 @@ def inverse_kinematics(
             k = int(np.argmax(far | near))
             why = "beyond the reach" if far[k] else "on the base joint, where eq 1 is undefined;"
             raise WorkspaceError(
-                f"point {tuple(p[k].round(9))} m is unreachable by chain {i + 1}: its distance "
-                f"d={d[k]:.9g} m from A{i + 1}={tuple(base[i])} is {why} 2 l={params.reach:.9g} m"
+                f"point {tuple(p[k].round(9).tolist())} m is unreachable by chain {i + 1}: its distance "
+                f"d={d[k]:.9g} m from A{i + 1}={tuple(base[i].tolist())} is {why} 2 l={params.reach:.9g} m"
             )
         ta = np.arctan2(rel[:, 1], rel[:, 0]) + modes[i] * np.arccos(np.minimum(d / params.reach, 1.0))
         xb = base[i, 0] + l * np.cos(ta)
@@ -167,9 +167,10 @@ def forward_kinematics(params: RobotParams, theta_a: np.ndarray, modes: np.ndarr
     """O as the intersection of the circles of radius l about two elbows B_i, B_j (eq 4).
 
     O = (B_i + B_j) / 2 +/- sqrt(l^2 - h^2) n, with h = |B_j - B_i| / 2 and n the unit normal
-    of B_j - B_i; the sign is the one for which chain i's elbow bends as its working mode says
-    (sign of sin(tb_i - ta_i) = -m_i). The pair is the one whose distal links are farthest from
-    parallel (best conditioned); the third chain gives the consistency residual.
+    of B_j - B_i. A candidate must bend both chains i and j as their working modes say (sign of
+    sin(tb - ta) = -m); where both intersections do, the one closer to the third chain's circle
+    is the assembly the redundant chain confirms. The pair is the one whose distal links are
+    farthest from parallel (best conditioned); the third chain gives the consistency residual.
 
     Raises:
         WorkspaceError: no pair of elbows is within 2 l of each other (angles inconsistent).
@@ -177,8 +178,15 @@ def forward_kinematics(params: RobotParams, theta_a: np.ndarray, modes: np.ndarr
     """
     l = params.length
     B = elbows(params, theta_a[None])[0]
+    base = np.asarray(params.base)
+
+    def bends_as_mode(o: np.ndarray, c: int) -> bool:
+        a, r = B[c] - base[c], o - B[c]
+        bend = a[0] * r[1] - a[1] * r[0]  # l^2 sin(tb_c - ta_c)
+        return bool(np.sign(bend) == -modes[c] or abs(bend) < 1e-15)
+
     best = None
-    for i, j in ((0, 1), (0, 2), (1, 2)):
+    for i, j in PAIRS:
         chord = B[j] - B[i]
         h = 0.5 * np.hypot(*chord)
         if h > l or h < 1e-12:
@@ -186,21 +194,28 @@ def forward_kinematics(params: RobotParams, theta_a: np.ndarray, modes: np.ndarr
         s = np.sqrt(l * l - h * h)
         n = np.array([-chord[1], chord[0]]) / (2.0 * h)
         mid = 0.5 * (B[i] + B[j])
+        k = 3 - i - j
+        found = None
         for sign in (1.0, -1.0):
             o = mid + sign * s * n
-            ri, rj = o - B[i], o - B[j]
-            ai = B[i] - np.asarray(params.base[i])
-            bend = ai[0] * ri[1] - ai[1] * ri[0]  # l^2 sin(tb_i - ta_i)
-            if np.sign(bend) == -modes[i] or abs(bend) < 1e-15:
-                # distal links Lb_i, Lb_j: conditioning |sin| of the angle between them
-                quality = abs(ri[0] * rj[1] - ri[1] * rj[0]) / (l * l)
-                if best is None or quality > best[0]:
-                    best = (quality, o, (i, j))
-                break
+            if not (bends_as_mode(o, i) and bends_as_mode(o, j)):
+                continue
+            residual = abs(float(np.hypot(*(o - B[k]))) - l)
+            if found is None or residual < found[1]:
+                found = (o, residual)
+        if found is None:
+            continue
+        o = found[0]
+        ri, rj = o - B[i], o - B[j]
+        # distal links Lb_i, Lb_j: conditioning |sin| of the angle between them
+        quality = abs(ri[0] * rj[1] - ri[1] * rj[0]) / (l * l)
+        if best is None or quality > best[0]:
+            best = (quality, o, (i, j))
     if best is None:
         raise WorkspaceError(
-            f"active angles {np.asarray(theta_a).round(9)} rad do not close any loop: every pair "
-            f"of elbows is more than 2 l={params.reach:.9g} m apart"
+            f"active angles {np.asarray(theta_a).round(9)} rad do not close any loop in working modes "
+            f"{modes}: every pair of elbows is more than 2 l={params.reach:.9g} m apart, or bends "
+            f"a chain against its mode"
         )
     quality, o, pair = best
     if quality < 1e-9:
@@ -243,9 +258,12 @@ def singularity(params: RobotParams, theta: np.ndarray) -> Singularity:
     """Singularity measures of a pose theta (6,)."""
     sines = np.sin(theta[3:] - theta[:3])
     E = np.stack([np.cos(theta[3:]), np.sin(theta[3:])], axis=1)
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
         Ga = E / (params.length * sines[:, None])
-    if not np.all(np.isfinite(Ga)):
-        return Singularity(np.abs(sines), np.inf, np.full(3, np.inf))
-    pairs = np.array([np.linalg.cond(Ga[list(pr)]) for pr in PAIRS])
-    return Singularity(np.abs(sines), float(np.linalg.cond(Ga)), pairs)
+
+    def cond(rows: tuple[int, ...]) -> float:
+        g = Ga[list(rows)]  # inf where one of these chains is exactly singular
+        return float(np.linalg.cond(g)) if np.all(np.isfinite(g)) else np.inf
+
+    pairs = np.array([cond(pr) for pr in PAIRS])
+    return Singularity(np.abs(sines), cond((0, 1, 2)), pairs)

@@ -28,6 +28,17 @@ CONSTRAINT_ROWS = np.array([0, 1, 3, 4])
 """Rows x, y of the two 3-D point constraints, in the order of H in eq 18."""
 
 
+def _as_modes(modes: npt.ArrayLike) -> np.ndarray:
+    """Working modes (3,) of eq 1, each +1 or -1, or :class:`InputError`."""
+    try:
+        m = np.asarray(modes, dtype=float)
+    except (TypeError, ValueError):
+        m = np.empty(0)
+    if m.shape != (3,) or not np.all(np.isin(m, (-1.0, 1.0))):
+        raise InputError(f"modes must be three values in {{+1, -1}}, got {modes!r}")
+    return m
+
+
 class Robot:
     """The closed-chain GPM2002 (or any parameter set of the same architecture).
 
@@ -54,10 +65,9 @@ class Robot:
         self.params = GPM2002 if params is None else params
         if not isinstance(self.params, RobotParams):
             raise InputError(f"params must be a gpm.RobotParams, got {type(params).__name__}")
-        m = np.asarray(modes, dtype=float)
-        if m.shape != (3,) or not np.all(np.isin(m, (-1.0, 1.0))):
-            raise InputError(f"modes must be three values in {{+1, -1}}, got {modes!r}")
-        self.modes = m
+        self.modes = _as_modes(modes)
+        if not 0.0 <= float(singular_tol) < 1.0:
+            raise InputError(f"singular_tol={singular_tol!r} must be a |sin| threshold in [0, 1)")
         self.singular_tol = float(singular_tol)
         if self.params == GPM2002 and default_urdf_path().is_file():
             self.model = pin.buildModelFromUrdf(str(default_urdf_path()))
@@ -124,7 +134,7 @@ class Robot:
             WorkspaceError: a point is out of reach of a chain (names point, chain, d and 2 l).
         """
         pts, batched = as_points(p, 2, "p")
-        m = self.modes if modes is None else np.asarray(modes, dtype=float)
+        m = self.modes if modes is None else _as_modes(modes)
         theta = kin.inverse_kinematics(self.params, pts, m)
         return theta if batched else theta[0]
 
@@ -228,10 +238,15 @@ class Robot:
         tau[:3] = as_array(tau_a, (3,), "tau_a")
         sines = np.abs(kin.chain_sines(th[None])[0])
         if np.count_nonzero(sines < self.singular_tol) > 1:
-            raise SingularityError(
-                f"chains {np.flatnonzero(sines < self.singular_tol) + 1} are singular at "
-                f"theta={th.round(9)}: the loop-closure Jacobian A loses rank"
-            )
+            # A = [[J1, -J2, 0], [J1, 0, -J3]] keeps rank 4 unless two singular chains have
+            # parallel images (their links all collinear): only then is lambda not unique.
+            sigma = np.linalg.svd(self.constraint_jacobian(th), compute_uv=False)[-1]
+            if sigma < self.singular_tol * self.params.length:
+                raise SingularityError(
+                    f"chains {(np.flatnonzero(sines < self.singular_tol) + 1).tolist()} are singular "
+                    f"at theta={th.round(9)}: the loop-closure Jacobian A loses rank "
+                    f"(smallest singular value {sigma:.3g} m/rad), the constraint force is not unique"
+                )
         a = pin.constraintDynamics(
             self.model,
             self.data,
