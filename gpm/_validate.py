@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -16,6 +18,9 @@ def as_array(x: npt.ArrayLike, shape: tuple[int, ...], name: str) -> np.ndarray:
         raise InputError(f"{name} must be numeric, got {x!r}") from exc
     if arr.shape != shape:
         raise InputError(f"{name} must have shape {shape}, got {arr.shape}")
+    # Fast path (hot loops call this): a NaN or inf entry makes the sum non-finite.
+    if math.isfinite(arr.sum()):
+        return arr
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad.tolist())}): {arr!r}")

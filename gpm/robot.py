@@ -82,6 +82,7 @@ class Robot:
             self.T[ib, 3 + i] = 1.0
             self.T[ib, i] = -1.0
         self.T_inv = np.linalg.inv(self.T)
+        self._lower = np.tril_indices(6, -1)
         self.tip_frames = [self.model.getFrameId(f"tip{i + 1}") for i in range(3)]
         elbow = [self.model.getJointId(f"b{i + 1}") for i in range(3)]
         tip = pin.SE3(np.eye(3), np.array([self.params.length, 0.0, 0.0]))
@@ -175,7 +176,7 @@ class Robot:
     def mass_matrix(self, theta: npt.ArrayLike) -> np.ndarray:
         """M(theta) (6x6, eq 16) [kg m^2], from Pinocchio's CRBA."""
         Mq = pin.crba(self.model, self.data, self.to_q(theta))
-        Mq = np.triu(Mq) + np.triu(Mq, 1).T  # crba fills the upper triangle only
+        Mq[self._lower] = Mq.T[self._lower]  # crba fills the upper triangle only
         return self.T.T @ Mq @ self.T
 
     def coriolis_matrix(self, theta: npt.ArrayLike, dtheta: npt.ArrayLike) -> np.ndarray:
