@@ -1,0 +1,189 @@
+"""The exact feed-forward equation of the redundantly actuated GPM2002, one sample at a time.
+
+Multiplying the dynamics (eq 15) by the velocity map G (6x2, dtheta = G dp) eliminates the
+constraint force, because A G = 0 (eq 20), and leaves the passive rows' zero torque implicit:
+
+    G^T (M ddtheta + C dtheta) = G^T (tau - f) = G_a^T (tau_a - f_a)
+
+with G_a the active rows 0..2 of G and f_a the active joints' friction (eq 23; the passive joints
+have none). Every motor torque tau_a (3,) with
+
+    G_a^T tau_a = b,   b = G^T D + G_a^T f_a,   D = M ddtheta_d + C dtheta_d              (FF)
+
+makes the mechanism follow the desired motion exactly. These are 2 equations in 3 unknowns: the
+solutions form the line tau_a = tau_p + s n, tau_p the minimum-norm solution, n the unit vector
+of the null space of G_a^T (the internal-force direction: an antagonistic torque pattern that
+produces no motion).
+
+Null space in closed form. Row i of G_a is g_i = e(tb_i) / (l sin(tb_i - ta_i)), e(t) =
+(cos t, sin t) (gpm.kinematics). The identity e(t1) sin(t3 - t2) + e(t2) sin(t1 - t3) +
+e(t3) sin(t2 - t1) = 0 gives n_i ~ sin(tb_i - ta_i) c_i with c_i = sin(tb_k - tb_j), (i, j, k)
+cyclic. The force that chain i's torque n_i applies on the end-effector, n_i g_i ~ c_i e(tb_i),
+points from the elbow B_i to O when c_i > 0 (distal link Lb_i in compression) and back to B_i
+when c_i < 0 (tension). n is oriented for tension, sum_i c_i < 0, so that a positive internal
+force s > 0 pulls the three distal links (a sign convention used by the preload strategy).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from gpm import Robot
+from gpm._validate import as_array
+from gpm.board import TABLE2, Board, Friction
+from gpm.errors import InputError
+from gpm.kinematics import check_regular
+
+
+class FeedForwardEquation(NamedTuple):
+    """Equation (FF) at one sample: G_a^T tau_a = b, and its solution line tau_p + s n.
+
+    Attributes:
+        Ga: Active rows of the velocity map G (3, 2) [rad/m].
+        b: Right-hand side G^T D + G_a^T f_a (2,) [N] (a force at the end-effector).
+        n: Unit internal-force direction (3,), G_a^T n = 0, oriented for tension (module doc).
+        D: M ddtheta + C dtheta of the open chains (6,) [N m] (eq 32 uses D[:3]).
+        friction: Nominal friction f_a of eq 33 at the desired velocity (3,) [N m].
+        tau_p: Minimum 2-norm solution G_a (G_a^T G_a)^-1 b (3,) [N m], orthogonal to n.
+    """
+
+    Ga: np.ndarray
+    b: np.ndarray
+    n: np.ndarray
+    D: np.ndarray
+    friction: np.ndarray
+    tau_p: np.ndarray
+
+    def particular(self) -> np.ndarray:
+        """Minimum 2-norm solution tau_p = G_a (G_a^T G_a)^-1 b (3,) [N m]."""
+        return self.tau_p
+
+    def residual(self, tau_a: np.ndarray) -> float:
+        """Distance of tau_a from the solution line tau_p + s n [N m] (zero iff tau_a satisfies FF).
+
+        The smallest torque correction that would satisfy FF: with d = tau_a - tau_p, the part
+        |d - (n . d) n| of d across the line, equal to |G_a (G_a^T G_a)^-1 (G_a^T tau_a - b)|.
+        """
+        d1, d2, d3 = (tau_a - self.tau_p).tolist()
+        n1, n2, n3 = self.n.tolist()
+        along = n1 * d1 + n2 * d2 + n3 * d3
+        return math.hypot(d1 - along * n1, d2 - along * n2, d3 - along * n3)
+
+    def interval(self, lower: np.ndarray, upper: np.ndarray, tol: float = 1e-12) -> tuple[float, float]:
+        """Range [s_lo, s_hi] of the internal force s [N m] with lower <= tau_p + s n <= upper.
+
+        Returns (inf, -inf), an empty interval, when no solution of FF is within the bounds
+        (also when some lower_i > upper_i).
+        A motor with |n_i| <= tol is not moved by s: it needs lower_i <= tau_p,i <= upper_i.
+        """
+        s_lo, s_hi = -math.inf, math.inf
+        for tp, n, lo, hi in zip(
+            self.particular().tolist(), self.n.tolist(), lower.tolist(), upper.tolist(), strict=True
+        ):
+            if lo > hi:
+                return math.inf, -math.inf
+            if abs(n) > tol:
+                a, c = (lo - tp) / n, (hi - tp) / n
+                s_lo, s_hi = max(s_lo, min(a, c)), min(s_hi, max(a, c))
+            elif not (lo - 1e-12 * (1.0 + abs(lo)) <= tp <= hi + 1e-12 * (1.0 + abs(hi))):
+                return math.inf, -math.inf
+        # an interval of width ~ rounding (a failed motor pins s) counts as one point
+        if s_lo > s_hi and s_lo - s_hi <= 1e-12 * (1.0 + abs(s_lo)):
+            s_lo = s_hi = 0.5 * (s_lo + s_hi)
+        return (s_lo, s_hi) if s_lo <= s_hi else (math.inf, -math.inf)
+
+
+class FeedForward:
+    """Evaluates equation (FF) of a nominal model: the controller's inverse dynamics.
+
+    Holds its own Pinocchio data, so that it never disturbs a simulator using the same Robot.
+    The hot path :meth:`equation` does no validation (the desired trajectory is checked when a
+    controller is built); :meth:`__call__` validates.
+
+    Args:
+        robot: The nominal model (the controller's, which may differ from the plant).
+        board: Unit conversions (k turns Table 2's friction into N m).
+        friction: Nominal friction of the active joints (eq 23/33), board units.
+    """
+
+    def __init__(self, robot: Robot, board: Board | None = None, friction: Friction | None = None) -> None:
+        if not isinstance(robot, Robot):
+            raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}")
+        self.robot = robot
+        self.board = Board() if board is None else board
+        self.friction_model = TABLE2 if friction is None else friction
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self._T = np.ascontiguousarray(robot.T)
+        self._Tt = np.ascontiguousarray(robot.T.T)
+        self._l = float(robot.params.length)
+        k = self.board.k
+        self._fd = np.asarray(self.friction_model.d) / k  # [N m]
+        self._fs = np.asarray(self.friction_model.fs) / k  # [N m]
+        self._fv = np.asarray(self.friction_model.fv) / k  # [N m s/rad]
+
+    def inverse_dynamics(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
+        """D = M ddtheta + C dtheta (6,) [N m] by RNEA in Pinocchio coordinates, tau = T^T tau_q."""
+        T = self._T
+        return self._Tt @ pin.rnea(self.model, self.data, T @ theta, T @ dtheta, T @ ddtheta)
+
+    def friction(self, dtheta_a: np.ndarray) -> np.ndarray:
+        """f_a of eq 33 (3,) [N m] at active velocities dtheta_a [rad/s]: (d + sign fs + fv v) / k."""
+        return self._fd + np.sign(dtheta_a) * self._fs + self._fv * dtheta_a
+
+    def equation(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> FeedForwardEquation:
+        """Equation (FF) at a desired sample (each (6,) [rad], [rad/s], [rad/s^2]); unchecked.
+
+        Scalar arithmetic on the 3 chains (the hot path of a 2 ms control step): G_a rows
+        e(tb_i) / (l s_i), G_p rows -e(ta_i) / (l s_i), s_i = sin(tb_i - ta_i) (gpm.kinematics).
+        """
+        D = self.inverse_dynamics(theta, dtheta, ddtheta)
+        fa = self.friction(dtheta[:3])
+        ta1, ta2, ta3, tb1, tb2, tb3 = theta.tolist()
+        d1, d2, d3, p1, p2, p3 = D.tolist()
+        f1, f2, f3 = fa.tolist()
+        l = self._l
+        s1, s2, s3 = math.sin(tb1 - ta1), math.sin(tb2 - ta2), math.sin(tb3 - ta3)
+        i1, i2, i3 = 1.0 / (l * s1), 1.0 / (l * s2), 1.0 / (l * s3)
+        cb1, cb2, cb3 = math.cos(tb1), math.cos(tb2), math.cos(tb3)
+        sb1, sb2, sb3 = math.sin(tb1), math.sin(tb2), math.sin(tb3)
+        # G^T D + G_a^T f_a = G_a^T (D_a + f_a) + G_p^T D_p
+        w1, w2, w3 = (d1 + f1) * i1, (d2 + f2) * i2, (d3 + f3) * i3
+        q1, q2, q3 = p1 * i1, p2 * i2, p3 * i3
+        bx = cb1 * w1 + cb2 * w2 + cb3 * w3 - (math.cos(ta1) * q1 + math.cos(ta2) * q2 + math.cos(ta3) * q3)
+        by = sb1 * w1 + sb2 * w2 + sb3 * w3 - (math.sin(ta1) * q1 + math.sin(ta2) * q2 + math.sin(ta3) * q3)
+        # n_i ~ s_i c_i, c_i = sin(tb_k - tb_j), (i, j, k) cyclic; oriented for tension, sum c_i < 0
+        c1, c2, c3 = math.sin(tb3 - tb2), math.sin(tb1 - tb3), math.sin(tb2 - tb1)
+        n1, n2, n3 = s1 * c1, s2 * c2, s3 * c3
+        scale = (-1.0 if c1 + c2 + c3 > 0.0 else 1.0) / math.sqrt(n1 * n1 + n2 * n2 + n3 * n3)
+        g1x, g1y, g2x, g2y, g3x, g3y = cb1 * i1, sb1 * i1, cb2 * i2, sb2 * i2, cb3 * i3, sb3 * i3
+        # tau_p = G_a (G_a^T G_a)^-1 b, explicit 2x2 inverse (G_a has rank 2 off singularities)
+        a, c, d = (
+            g1x * g1x + g2x * g2x + g3x * g3x,
+            g1x * g1y + g2x * g2y + g3x * g3y,
+            g1y * g1y + g2y * g2y + g3y * g3y,
+        )
+        det = a * d - c * c
+        x, y = (d * bx - c * by) / det, (a * by - c * bx) / det
+        Ga = np.array([[g1x, g1y], [g2x, g2y], [g3x, g3y]])
+        n = np.array([n1 * scale, n2 * scale, n3 * scale])
+        tp = np.array([g1x * x + g1y * y, g2x * x + g2y * y, g3x * x + g3y * y])
+        return FeedForwardEquation(Ga, np.array([bx, by]), n, D, fa, tp)
+
+    def __call__(
+        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike
+    ) -> FeedForwardEquation:
+        """Equation (FF), validated: finite (6,) inputs away from a chain's inverse singularity.
+
+        Raises:
+            InputError: wrong shape or non-finite value.
+            SingularityError: a chain is within the robot's ``singular_tol`` of a singularity.
+        """
+        th = as_array(theta, (6,), "theta")
+        check_regular(th[None], self.robot.singular_tol)
+        return self.equation(th, as_array(dtheta, (6,), "dtheta"), as_array(ddtheta, (6,), "ddtheta"))

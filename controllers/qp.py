@@ -1,0 +1,216 @@
+"""Minimum-torque distribution by quadratic programming (proxsuite), and its antagonistic preload.
+
+    min_tau  tau^T W tau   s.t.  G_a^T tau = b   (FF),   lower <= tau <= upper           (QP)
+
+The bounds hold the motor limits and a failed motor's zero torque (hard), intersected with an
+optional torque-rate limit |tau - tau_prev| <= rate dt and, for the preload, the margins
+sigma_i tau_i >= margin_i (soft). All are box constraints of one proxsuite dense QP
+(``box_constraints=True``), built once and warm-started from the previous sample
+(``update`` + ``solve``). Before solving, the feasible range of the internal force s on the
+solution line is computed exactly (:meth:`FeedForwardEquation.interval`), so that an
+infeasible set of bounds is recognised by arithmetic, not by the solver's tolerances; the
+fallbacks are those of :mod:`controllers.distribution`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import numpy.typing as npt
+import proxsuite
+
+from controllers.distribution import (
+    INFEASIBLE,
+    NOT_CONVERGED,
+    OPTIMAL,
+    RELAXED,
+    SINGULAR,
+    Distribution,
+    DistributionResult,
+    MotorFailure,
+)
+from controllers.feedforward import FeedForwardEquation
+from gpm import Robot
+from gpm.board import Board, Friction
+from gpm.errors import InputError
+
+_SOLVED = proxsuite.proxqp.PROXQP_SOLVED
+
+
+class QPDistribution(Distribution):
+    """Minimum tau^T W tau satisfying FF within motor limits (and a rate limit), by proxsuite.
+
+    Without active bounds and with W = I this is ``pinv``. Honours a failed motor: the two
+    remaining motors then have the unique solution of FF, if it exists within their limits.
+
+    Args:
+        robot, board, friction, limit, failure, weights, singular_tol: see :class:`Distribution`.
+        rate_limit: Largest torque rate |dtau/dt| [N m/s], scalar or (3,); None for none.
+        eps_abs: proxsuite's absolute accuracy on the residuals [N, N m].
+        max_iter: proxsuite's iteration limit.
+    """
+
+    name = "qp"
+    honours_failure = True
+
+    def __init__(
+        self,
+        robot: Robot,
+        board: Board | None = None,
+        friction: Friction | None = None,
+        *,
+        limit: npt.ArrayLike | None = None,
+        failure: MotorFailure | None = None,
+        weights: npt.ArrayLike | None = None,
+        singular_tol: float = 1e-6,
+        rate_limit: npt.ArrayLike | None = None,
+        eps_abs: float = 1e-11,
+        max_iter: int = 200,
+    ) -> None:
+        super().__init__(
+            robot, board, friction, limit=limit, failure=failure, weights=weights, singular_tol=singular_tol
+        )
+        if rate_limit is None:
+            self.rate_limit = None
+        else:
+            rate = np.broadcast_to(np.asarray(rate_limit, dtype=float), (3,)).copy()
+            if not np.all(np.isfinite(rate) & (rate > 0)):
+                raise InputError(f"rate_limit={rate_limit!r} N m/s must be finite and > 0")
+            self.rate_limit = rate
+        self.eps_abs = float(eps_abs)
+        self.max_iter = int(max_iter)
+        self._H = 2.0 * self.W
+        self._g = np.zeros(3)
+        self._At = np.empty((2, 3))
+        self.qp = self._new_qp()
+        self.reset()
+
+    def _new_qp(self) -> proxsuite.proxqp.dense.QP:
+        qp = proxsuite.proxqp.dense.QP(3, 2, 0, True)
+        qp.settings.eps_abs = self.eps_abs
+        qp.settings.eps_rel = 0.0
+        qp.settings.max_iter = self.max_iter
+        qp.settings.verbose = False
+        qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        return qp
+
+    def reset(self) -> None:
+        """Cold start at the next sample; forget the previous torque of the rate limit."""
+        self._ready = False
+        self._tau_prev: np.ndarray | None = None
+        self._t_prev = -math.inf
+
+    def soft_bounds(
+        self, eq: FeedForwardEquation, t: float, lower: np.ndarray, upper: np.ndarray, failed: int | None
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """Hard bounds intersected with the rate limit (None if there are no soft bounds)."""
+        if self.rate_limit is None or self._tau_prev is None or not t > self._t_prev:
+            return None
+        step = self.rate_limit * (t - self._t_prev)
+        return np.maximum(lower, self._tau_prev - step), np.minimum(upper, self._tau_prev + step)
+
+    def qp_solve(self, eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray) -> np.ndarray | None:
+        """Solve (QP) with these bounds (a nonempty range on the line); None if not converged."""
+        At = self._At
+        At[:, :] = eq.Ga.T
+        qp = self.qp
+        if self._ready:
+            qp.update(A=At, b=eq.b, l_box=lower, u_box=upper)
+        else:
+            qp.init(self._H, self._g, At, eq.b, None, None, None, lower, upper)
+            self._ready = True
+        qp.solve()
+        if qp.results.info.status != _SOLVED:
+            self._ready = False  # the next sample starts cold rather than from a bad iterate
+            return None
+        return qp.results.x.clip(lower, upper)
+
+    def line_solution(self, eq: FeedForwardEquation, s_lo: float, s_hi: float) -> np.ndarray:
+        """(QP) exactly on the line: s = -n^T W tau_p / n^T W n clamped to [s_lo, s_hi]."""
+        tp = eq.particular()
+        Wn = self.W @ eq.n
+        s = min(max(-float(tp @ Wn) / float(eq.n @ Wn), s_lo), s_hi)
+        return tp + s * eq.n
+
+    def solve(self, eq: FeedForwardEquation, t: float) -> DistributionResult:
+        t0 = time.perf_counter()
+        lower, upper, failed = self.hard_bounds(t)
+        if failed is not None and abs(eq.n[failed]) < self.singular_tol:
+            res = self.fallback(eq, lower, upper, SINGULAR, t0)
+            return self._remember(res, t)
+        status = OPTIMAL
+        soft = self.soft_bounds(eq, t, lower, upper, failed)
+        s_lo, s_hi = eq.interval(*soft) if soft is not None else (math.inf, -math.inf)
+        if soft is not None and s_lo <= s_hi:
+            lower, upper = soft
+        else:
+            if soft is not None:
+                status = RELAXED
+            s_lo, s_hi = eq.interval(lower, upper)
+            if s_lo > s_hi:
+                return self._remember(self.fallback(eq, lower, upper, INFEASIBLE, t0), t)
+        tau = self.qp_solve(eq, lower, upper)
+        if tau is None:
+            tau, status = self.line_solution(eq, s_lo, s_hi), NOT_CONVERGED
+        return self._remember(self.result(eq, tau, lower, upper, status, t0), t)
+
+    def _remember(self, res: DistributionResult, t: float) -> DistributionResult:
+        self._tau_prev, self._t_prev = res.tau, t
+        return res
+
+
+class PreloadDistribution(QPDistribution):
+    """(QP) plus an antagonistic preload: every motor's torque at least ``margin`` away from zero.
+
+    Backlash avoidance (Mueller 2005): with the internal force along n (oriented so that s > 0
+    pulls the three distal links), motor i's torque is kept on the side sigma_i = sign(n_i):
+    sigma_i tau_i >= margin_i. This sign pattern is the one a large enough tension always reaches
+    (each constraint is then a lower bound on s), and it is continuous along a path as long as
+    n_i keeps its sign. Where |n_i| < ``min_null`` (two distal links nearly parallel, e.g. Lb1
+    and Lb2 near (0.167, 0.201) m on the paper's circle, where n_3 changes sign) the internal force
+    hardly moves motor i, its preload would cost a huge tension, and it is not enforced on that
+    motor at that sample. A failed motor is not preloaded. If the margins cannot be met within
+    the limits, the preload is dropped (status "relaxed").
+
+    Args:
+        margin: Smallest |tau_i| [N m], scalar or (3,).
+        min_null: Threshold on |n_i| below which motor i is not preloaded.
+        other arguments: see :class:`QPDistribution`.
+    """
+
+    name = "preload"
+
+    def __init__(
+        self,
+        robot: Robot,
+        board: Board | None = None,
+        friction: Friction | None = None,
+        *,
+        margin: npt.ArrayLike = 0.5,
+        min_null: float = 0.1,
+        **options: object,
+    ) -> None:
+        m = np.broadcast_to(np.asarray(margin, dtype=float), (3,)).copy()
+        if not np.all(np.isfinite(m) & (m >= 0)):
+            raise InputError(f"margin={margin!r} N m must be finite and >= 0")
+        if not 0.0 < min_null < 1.0:
+            raise InputError(f"min_null={min_null!r} must be in (0, 1) (|n| = 1)")
+        self.margin = m
+        self.min_null = float(min_null)
+        super().__init__(robot, board, friction, **options)
+
+    def soft_bounds(
+        self, eq: FeedForwardEquation, t: float, lower: np.ndarray, upper: np.ndarray, failed: int | None
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        rated = super().soft_bounds(eq, t, lower, upper, failed)
+        lo, hi = (lower.copy(), upper.copy()) if rated is None else rated
+        n = eq.n
+        for i in range(3):
+            if i != failed and abs(n[i]) >= self.min_null:
+                if n[i] > 0.0:
+                    lo[i] = max(lo[i], self.margin[i])
+                else:
+                    hi[i] = min(hi[i], -self.margin[i])
+        return lo, hi

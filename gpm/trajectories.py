@@ -1,0 +1,337 @@
+"""End-effector reference trajectories: the paper's line and circle (SPEC.md section 6).
+
+A :class:`Trajectory` samples p(t), dp(t), ddp(t) [m, m/s, m/s^2] at t_k = k h, k = 0..N-1;
+through a :class:`gpm.Robot` it gives theta, dtheta, ddtheta (eqs 1-4 and their derivatives).
+
+- :func:`line`: straight segment with a trapezoidal speed profile (the paper's "T-curve"):
+  constant acceleration amax up to vmax, cruise, constant deceleration to rest at the end
+  (a triangle if the segment is too short to reach vmax). p is C^1, ddp jumps at the switches.
+- :func:`circle`: constant tangential speed V on a circle. *Choice*: the start from rest (and the
+  stop) is a smooth ramp of the tangential speed, v(t) = V (1 - cos(pi t / T_r)) / 2 over
+  ``ramp`` = T_r seconds, so dp and ddp stay continuous (the peak tangential acceleration is
+  pi V / (2 T_r)); ``ramp=0`` is the jump to V (the reference then starts and ends moving).
+  ``laps`` counts the whole arc, ramps included: an integer number of laps ends at the start.
+
+Presets (:data:`PRESETS`, :func:`preset`) are the four experiments of section 5.3. The paper
+does not state the number of laps of its circles; its Figs. 7 and 8 span 0-6000 ms and
+0-2500 ms on tight axes, i.e. between 6 and 7 s at 0.2 m/s and between 2.5 and 3 s at 0.5 m/s
+(Figs. 5 and 6 span 1000 and 400 ms for lines that last 1.11 and 0.47 s): 3 laps with 0.25 s
+ramps last 6.85 s and 2.89 s, our choice.
+
+After its end a trajectory holds its last point at rest (:meth:`Trajectory.sample`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from functools import partial
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from gpm._validate import as_array
+from gpm.errors import InputError, WorkspaceError
+from gpm.kinematics import JointTrajectory
+from gpm.robot import Robot
+
+
+class Trajectory(NamedTuple):
+    """End-effector reference sampled at a fixed period.
+
+    Attributes:
+        t: Sample times (N,) [s], t[k] = k h, t[0] = 0.
+        p: Points (N, 2) [m].
+        dp: Velocities (N, 2) [m/s].
+        ddp: Accelerations (N, 2) [m/s^2].
+    """
+
+    t: np.ndarray
+    p: np.ndarray
+    dp: np.ndarray
+    ddp: np.ndarray
+
+    @property
+    def duration(self) -> float:
+        """Time of the last sample [s]."""
+        return float(self.t[-1])
+
+    @property
+    def period(self) -> float:
+        """Sampling period h [s]."""
+        return float(self.t[1] - self.t[0]) if len(self.t) > 1 else math.inf
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples N (``len()`` of a NamedTuple counts its four fields)."""
+        return len(self.t)
+
+    @property
+    def speed(self) -> np.ndarray:
+        """|dp| (N,) [m/s]."""
+        return np.hypot(self.dp[:, 0], self.dp[:, 1])
+
+    def joints(self, robot: Robot) -> JointTrajectory:
+        """theta, dtheta, ddtheta (N, 6) through the robot's analytic kinematics (eqs 1-4)."""
+        return robot.joint_trajectory(self.p, self.dp, self.ddp)
+
+    def sample(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, dp, ddp) at time(s) t [s]: (2,) each for a scalar, (M, 2) for M times.
+
+        On the sample grid (within 1e-9 h) the samples themselves; between samples p by cubic
+        Hermite interpolation of (p, dp), dp by that of (dp, ddp), ddp linearly (errors O(h^4),
+        O(h^4), O(h^2) on smooth pieces). Before 0 the first point, after the end the last
+        point, both at rest (zero dp and ddp).
+        """
+        h, n = self.period, len(self.t)
+        if np.ndim(t) == 0:  # fast path for controllers: one time on the grid
+            x = float(t) / h
+            k = round(x)
+            if 0 <= k < n and abs(x - k) <= 1e-9 * max(1.0, abs(x)):
+                return self.p[k].copy(), self.dp[k].copy(), self.ddp[k].copy()
+        tt = np.asarray(t, dtype=float)
+        scalar = tt.ndim == 0
+        tt = np.atleast_1d(tt)
+        if tt.ndim != 1 or not np.all(np.isfinite(tt)):
+            raise InputError(f"t must be a finite time or 1-D array of times [s], got {t!r}")
+        x = tt / h
+        k = np.clip(np.floor(x + 1e-9), 0, max(n - 2, 0)).astype(int)
+        u = np.clip(x - k, 0.0, 1.0)[:, None]
+        k1 = np.minimum(k + 1, n - 1)
+        # cubic Hermite basis on [0, 1]
+        h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+        h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
+        p = h00 * self.p[k] + h10 * h * self.dp[k] + h01 * self.p[k1] + h11 * h * self.dp[k1]
+        dp = h00 * self.dp[k] + h10 * h * self.ddp[k] + h01 * self.dp[k1] + h11 * h * self.ddp[k1]
+        ddp = (1 - u) * self.ddp[k] + u * self.ddp[k1]
+        eps = 1e-9 * h
+        before, after = tt < -eps, tt > self.duration + eps
+        p[before], p[after] = self.p[0], self.p[-1]
+        dp[before | after] = 0.0
+        ddp[before | after] = 0.0
+        return (p[0], dp[0], ddp[0]) if scalar else (p, dp, ddp)
+
+
+# ---------------------------------------------------------------------------- generators
+def _positive(name: str, value: float, unit: str, allow_zero: bool = False) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a number [{unit}], got {value!r}") from exc
+    if not (math.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)):
+        raise InputError(f"{name}={value!r} {unit} must be finite and {'>= 0' if allow_zero else '> 0'}")
+    return x
+
+
+def _grid(duration: float, period: float, extra: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """t_k = k h up to the first sample at or after ``duration`` (within 1e-9 h), plus ``extra``
+    seconds; and the times at which to evaluate the profile: t, with the sample within 1e-9 h
+    of ``duration`` snapped onto it (so that it is exactly at rest)."""
+    n = math.ceil(duration / period - 1e-9) + round(extra / period)
+    t = np.arange(n + 1) * period
+    return t, np.where(np.abs(t - duration) <= 1e-9 * period, duration, t)
+
+
+def t_curve_phases(length: float, vmax: float, amax: float) -> tuple[float, float, float]:
+    """(v_p [m/s], t_a [s], t_c [s]) of the T-curve over ``length`` [m] (see :func:`t_curve`)."""
+    if length >= vmax * vmax / amax:
+        return vmax, vmax / amax, (length - vmax * vmax / amax) / vmax
+    vp = math.sqrt(length * amax)
+    return vp, vp / amax, 0.0
+
+
+def t_curve(t: np.ndarray, length: float, vmax: float, amax: float) -> tuple[np.ndarray, ...]:
+    """Trapezoidal speed profile: arc s(t), ds, dds [m, m/s, m/s^2] from rest to rest.
+
+    Accelerate at amax for t_a = v_p / amax, cruise at v_p for t_c, decelerate; v_p = vmax and
+    t_c = (L - vmax t_a) / vmax if L >= vmax^2 / amax, else the triangle v_p = sqrt(L amax),
+    t_c = 0. Total T = 2 t_a + t_c. Right-continuous at the switches; s = L after T.
+    """
+    vp, ta, tc = t_curve_phases(length, vmax, amax)
+    T = 2 * ta + tc
+    s, ds, dds = np.empty_like(t), np.empty_like(t), np.empty_like(t)
+    acc, cru, dec, end = t < ta, (t >= ta) & (t < ta + tc), (t >= ta + tc) & (t < T), t >= T
+    s[acc], ds[acc], dds[acc] = 0.5 * amax * t[acc] ** 2, amax * t[acc], amax
+    s[cru], ds[cru], dds[cru] = 0.5 * vp * ta + vp * (t[cru] - ta), vp, 0.0
+    r = T - t[dec]
+    s[dec], ds[dec], dds[dec] = length - 0.5 * amax * r**2, amax * r, -amax
+    s[end], ds[end], dds[end] = length, 0.0, 0.0
+    return s, ds, dds
+
+
+def line(
+    start: npt.ArrayLike = (0.150, 0.300),
+    end: npt.ArrayLike = (0.300, 0.150),
+    vmax: float = 0.2,
+    amax: float = 4.0,
+    period: float = 0.002,
+    dwell: float = 0.0,
+) -> Trajectory:
+    """The paper's line: start to end with a T-curve speed profile (:func:`t_curve`).
+
+    Args:
+        start, end: End points (2,) [m] (paper: (150, 300) mm to (300, 150) mm).
+        vmax: Cruise speed [m/s] (paper: 0.2, then 0.5).
+        amax: Acceleration and deceleration [m/s^2] (paper: 4, then 10).
+        period: Sampling period h [s].
+        dwell: Time held at rest at the end point after arrival [s].
+    """
+    a, b = as_array(start, (2,), "start"), as_array(end, (2,), "end")
+    vmax, amax = _positive("vmax", vmax, "m/s"), _positive("amax", amax, "m/s^2")
+    period, dwell = _positive("period", period, "s"), _positive("dwell", dwell, "s", allow_zero=True)
+    length = float(np.hypot(*(b - a)))
+    if length < 1e-12:
+        raise InputError(f"line start={tuple(a)} and end={tuple(b)} m coincide: no direction to move")
+    u = (b - a) / length
+    _, ta, tc = t_curve_phases(length, vmax, amax)
+    t, te = _grid(2 * ta + tc, period, dwell)
+    s, ds, dds = t_curve(te, length, vmax, amax)
+    return Trajectory(t, a + s[:, None] * u, ds[:, None] * u, dds[:, None] * u)
+
+
+def speed_ramp(t: np.ndarray, total: float, speed: float, ramp: float) -> tuple[np.ndarray, ...]:
+    """Arc s(t), speed v, dv of a cosine-ramped constant speed over the arc ``total`` [m].
+
+    v = V (1 - cos(pi t / T_r)) / 2 for t < T_r, V in the middle, mirrored in the last T_r;
+    s = V (t - T_r sin(pi t / T_r) / pi) / 2 on the first ramp. Duration T = total / V + T_r.
+    T_r = 0: v = V on [0, T]. s = total, v = 0 after T.
+    """
+    V, Tr = speed, ramp
+    T = total / V + Tr
+    s, v, dv = np.empty_like(t), np.empty_like(t), np.empty_like(t)
+    up, mid, down, end = t < Tr, (t >= Tr) & (t <= T - Tr), (t > T - Tr) & (t <= T), t > T
+    if Tr > 0:
+        w = math.pi / Tr
+        x = t[up]
+        s[up], v[up], dv[up] = (
+            0.5 * V * (x - np.sin(w * x) / w),
+            0.5 * V * (1 - np.cos(w * x)),
+            0.5 * V * w * np.sin(w * x),
+        )
+        r = T - t[down]
+        s[down] = total - 0.5 * V * (r - np.sin(w * r) / w)
+        v[down], dv[down] = 0.5 * V * (1 - np.cos(w * r)), -0.5 * V * w * np.sin(w * r)
+    s[mid], v[mid], dv[mid] = 0.5 * V * Tr + V * (t[mid] - Tr), V, 0.0
+    s[end], v[end], dv[end] = total, 0.0, 0.0
+    return s, v, dv
+
+
+def circle(
+    start: npt.ArrayLike = (0.2165, 0.180),
+    centre: npt.ArrayLike = (0.2165, 0.250),
+    speed: float = 0.2,
+    laps: float = 3.0,
+    period: float = 0.002,
+    ramp: float = 0.25,
+    direction: int = 1,
+) -> Trajectory:
+    """The paper's circle at constant tangential speed, from rest to rest (module docstring).
+
+    With phi = phi_0 + direction s / R and e_r = (cos phi, sin phi), e_t = (-sin phi, cos phi):
+    p = c + R e_r, dp = direction v e_t, ddp = direction dv e_t - v^2 / R e_r.
+
+    Args:
+        start: First point (2,) [m] (paper: (216.5, 180) mm).
+        centre: Centre (2,) [m] (paper: (216.5, 250) mm, so R = 70 mm).
+        speed: Tangential speed V after the ramp [m/s] (paper: 0.2, then 0.5).
+        laps: Arc length in turns, ramps included.
+        period: Sampling period h [s].
+        ramp: Duration T_r of the speed ramps at start and end [s] (0: jump to V).
+        direction: +1 anticlockwise, -1 clockwise (the paper does not say; +1 here).
+    """
+    a, c = as_array(start, (2,), "start"), as_array(centre, (2,), "centre")
+    speed, laps = _positive("speed", speed, "m/s"), _positive("laps", laps, "turns")
+    period, ramp = _positive("period", period, "s"), _positive("ramp", ramp, "s", allow_zero=True)
+    if direction not in (1, -1):
+        raise InputError(f"direction={direction!r} must be +1 (anticlockwise) or -1 (clockwise)")
+    R = float(np.hypot(*(a - c)))
+    if R < 1e-9:
+        raise InputError(f"circle start={tuple(a)} m is its centre: the radius must be > 0")
+    total = laps * 2 * math.pi * R
+    if total < speed * ramp:
+        raise InputError(
+            f"laps={laps} (arc {total:.6g} m) is shorter than the two speed ramps cover "
+            f"(speed * ramp = {speed * ramp:.6g} m): lower ramp={ramp} s or raise laps"
+        )
+    t, te = _grid(total / speed + ramp, period)
+    s, v, dv = speed_ramp(te, total, speed, ramp)
+    phi = math.atan2(a[1] - c[1], a[0] - c[0]) + direction * s / R
+    er = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+    et = np.stack([-np.sin(phi), np.cos(phi)], axis=1)
+    p = c + R * er
+    dp = direction * v[:, None] * et
+    ddp = direction * dv[:, None] * et - (v * v / R)[:, None] * er
+    return Trajectory(t, p, dp, ddp)
+
+
+PRESETS: dict[str, Callable[..., Trajectory]] = {
+    "line-0.2": partial(line, vmax=0.2, amax=4.0),
+    "line-0.5": partial(line, vmax=0.5, amax=10.0),
+    "circle-0.2": partial(circle, speed=0.2, laps=3.0, ramp=0.25),
+    "circle-0.5": partial(circle, speed=0.5, laps=3.0, ramp=0.25),
+}
+"""The four experiments of section 5.3 (Tables 3 and 4), each a generator of ``period``."""
+
+
+def preset(name: str, period: float = 0.002) -> Trajectory:
+    """One of :data:`PRESETS` sampled at ``period`` [s]."""
+    if name not in PRESETS:
+        raise InputError(f"unknown trajectory preset {name!r}; choose one of {sorted(PRESETS)}")
+    return PRESETS[name](period=period)
+
+
+# ---------------------------------------------------------------------------- workspace
+def check_trajectory(traj: Trajectory) -> None:
+    """Shapes (N,), (N, 2) x 3, finite values, t[0] = 0 and a uniform period, or InputError."""
+    if not isinstance(traj, Trajectory):
+        raise InputError(f"expected a gpm.trajectories.Trajectory, got {type(traj).__name__}")
+    n = np.shape(traj.t)[0] if np.ndim(traj.t) == 1 else -1
+    if n < 2:
+        raise InputError(f"trajectory t must be 1-D with at least 2 samples, got shape {np.shape(traj.t)}")
+    as_array(traj.t, (n,), "trajectory t")
+    for name in ("p", "dp", "ddp"):
+        as_array(getattr(traj, name), (n, 2), f"trajectory {name}")
+    h = np.diff(traj.t)
+    if traj.t[0] != 0.0 or not (h[0] > 0 and np.allclose(h, h[0], rtol=1e-9, atol=1e-12)):
+        raise InputError(
+            f"trajectory t must start at 0 with a uniform period, got t[0]={traj.t[0]!r}, "
+            f"steps in [{h.min():.6g}, {h.max():.6g}] s"
+        )
+
+
+def check_workspace(robot: Robot, traj: Trajectory, min_sine: float = 0.1) -> None:
+    """Refuse a trajectory that leaves the regular workspace, before anything runs.
+
+    Every point must be within 2 l of each base joint (eq 2) and keep every chain at
+    |sin(tb_i - ta_i)| >= ``min_sine`` (away from the stretched or folded chain, the boundary of
+    the workspace, where eq 1 loses its derivative). The default 0.1 keeps each elbow at least
+    5.7 degrees from straight, so that |dta_i| <= |dp| / (l min_sine) = 41 rad/m |dp|; the
+    paper's four trajectories keep |sin| >= 0.57.
+
+    Raises:
+        InputError: malformed trajectory.
+        WorkspaceError: names the first offending sample (index, time, point), the chain and the
+            violated bound.
+    """
+    check_trajectory(traj)
+    params = robot.params
+    base = np.asarray(params.base)
+    d = np.hypot(traj.p[:, None, 0] - base[None, :, 0], traj.p[:, None, 1] - base[None, :, 1])  # (N, 3)
+    bad = (d > params.reach) | (d < 1e-9 * params.length)
+    if np.any(bad):
+        k, i = np.unravel_index(int(np.argmax(bad)), bad.shape)
+        raise WorkspaceError(
+            f"trajectory leaves the workspace at sample {k} (t={traj.t[k]:.6g} s), "
+            f"p={tuple(np.round(traj.p[k], 9))} m: its distance d={d[k, i]:.9g} m from A{i + 1}="
+            f"{tuple(base[i])} m is outside (0, 2 l={params.reach:.9g} m] (eq 2)"
+        )
+    theta = robot.inverse_kinematics(traj.p)
+    sines = np.abs(np.sin(theta[:, 3:] - theta[:, :3]))
+    if np.min(sines) < min_sine:
+        k, i = np.unravel_index(int(np.argmin(sines)), sines.shape)
+        raise WorkspaceError(
+            f"trajectory reaches the workspace boundary at sample {k} (t={traj.t[k]:.6g} s), "
+            f"p={tuple(np.round(traj.p[k], 9))} m: chain {i + 1} is nearly stretched or folded, "
+            f"|sin(tb{i + 1} - ta{i + 1})|={sines[k, i]:.3g} < min_sine={min_sine:.3g}"
+        )

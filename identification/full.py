@@ -1,0 +1,199 @@
+"""Identification of the closed chain's base inertial parameters together with friction.
+
+Eq 24 with the inertial parameters unknown: D = T^T Y pi (:mod:`identification.inertial`), so with
+the motor-space basis B (2 rows per sample, :mod:`identification.projection`)
+
+    B T^T Y (k pi) + B_a f = B_a u,                     f of eq 23 in counts, u in counts.
+
+k and pi enter only as their product: the unknowns are k pi_base (the base parameters scaled by k,
+in counts times kg, kg m, kg m^2 per N m) and the nine friction parameters of eq 26 (counts), all
+linear. The scale k is not separable from the data alone (doubling k and halving every inertia gives
+the same commands); with a trusted model of the links (Table 1) it follows as the ratio of the
+identified k pi_base to the model's pi_base, weighted by the regressor (:attr:`FullResult.k`):
+k = argmin |W_b (x_b - k pi_b,model)|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from gpm.errors import IdentificationError, InputError
+from gpm.robot import Robot
+from identification import inertial, projection
+from identification.inertial import BaseParameters
+from identification.lstsq import COND_LIMIT, COND_WARN, solve
+from identification.paper import (
+    DEFAULT_VELOCITY_THRESHOLD,
+    FRICTION_NAMES,
+    _sample_weights,
+    friction_hints,
+    friction_regressor,
+)
+from identification.prediction import Prediction, friction_counts, make_prediction
+from identification.samples import Samples
+
+
+def full_regressor(robot: Robot, samples: Samples, base: BaseParameters) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked [B T^T Y_base, friction columns] (2N, r + 9) and B_a u (2N,) [counts]."""
+    Yb = inertial.projected_regressor(robot, samples.theta, samples.dtheta, samples.ddtheta, base.base)
+    B = projection.motion_basis(robot.params, samples.theta, robot.singular_tol)
+    Ba = B[:, :, :3]
+    W = np.concatenate([Yb, friction_regressor(Ba, samples.dtheta[:, :3])], axis=2)
+    y = np.einsum("nij,nj->ni", Ba, samples.command)
+    n = len(samples)
+    return W.reshape(2 * n, -1), y.reshape(2 * n)
+
+
+@dataclass(frozen=True, eq=False)
+class FullResult:
+    """Base inertial parameters (scaled by k) and friction, with statistics.
+
+    Attributes:
+        base: The reduction (names and combinations of the base parameters).
+        x: Estimate: k pi_base (r,) then fv1..3, d1+fs1, d1-fs1, ... (9,) [counts units].
+        std: Standard deviations of x.
+        cov: Covariance of x.
+        cond: Condition number of the stacked regressor (unit-norm columns).
+        sigma: Residual standard deviation [counts].
+        n_samples: Samples used.
+        k: Scale k [counts/(N m)] from the model's link parameters (module docstring).
+        k_std: Its standard deviation.
+        model_base: The model's base parameters pi_base (r,) [SI], from ``robot`` (Table 1).
+    """
+
+    base: BaseParameters
+    x: np.ndarray
+    std: np.ndarray
+    cov: np.ndarray
+    cond: float
+    sigma: float
+    n_samples: int
+    k: float
+    k_std: float
+    model_base: np.ndarray
+
+    @property
+    def names(self) -> list[str]:
+        """Names of x: the base combinations, then the friction parameters."""
+        return [*self.base.combinations(), *FRICTION_NAMES]
+
+    @property
+    def k_pi_base(self) -> np.ndarray:
+        """k pi_base (r,) [counts/(N m) times kg, kg m, kg m^2]."""
+        return self.x[: len(self.base)].copy()
+
+    @property
+    def pi_base(self) -> np.ndarray:
+        """pi_base = (k pi_base) / k (r,) [kg, kg m, kg m^2], with k from the model (module docstring)."""
+        return self.k_pi_base / self.k
+
+    @property
+    def fv(self) -> np.ndarray:
+        """Viscous friction (3,) [counts/(rad/s)]."""
+        return self.x[len(self.base) : len(self.base) + 3].copy()
+
+    @property
+    def d_plus_fs(self) -> np.ndarray:
+        """d_i + fs_i (3,) [counts]."""
+        return self.x[len(self.base) + 3 :: 2].copy()
+
+    @property
+    def d_minus_fs(self) -> np.ndarray:
+        """d_i - fs_i (3,) [counts]."""
+        return self.x[len(self.base) + 4 :: 2].copy()
+
+    def predict(self, robot: Robot, samples: Samples) -> Prediction:
+        """Commands of ``samples``' motion from the identified model (:mod:`.prediction`).
+
+        k D is replaced by T^T Y pi_eq, pi_eq having the identified k pi_base and zero dependent
+        parameters: the same projected torques (only those are determined).
+        """
+        pi_eq = self.base.expand(self.k_pi_base)
+        kD = np.einsum(
+            "nik,k->ni",
+            inertial.joint_regressor(robot, samples.theta, samples.dtheta, samples.ddtheta),
+            pi_eq,
+        )
+        B = projection.motion_basis(robot.params, samples.theta, robot.singular_tol)
+        f = friction_counts(self.fv, self.d_plus_fs, self.d_minus_fs, samples.dtheta[:, :3])
+        return make_prediction(samples.t, B, kD, f)
+
+    def table(self) -> str:
+        """Base parameters and friction as text: estimate, deviation, estimate / k, model value."""
+        r = len(self.base)
+        combos = self.base.combinations()
+        width = max(len(c) for c in combos)
+        lines = [
+            f"{'base parameter':<{width}}  {'k*value':>12}  {'std':>9}  "
+            f"{'value [SI]':>12}  {'model [SI]':>12}",
+        ]
+        for j in range(r):
+            lines.append(
+                f"{combos[j]:<{width}}  {self.x[j]:>12.5g}  {self.std[j]:>9.2g}  "
+                f"{self.x[j] / self.k:>12.5g}  {self.model_base[j]:>12.5g}"
+            )
+        for j, name in enumerate(FRICTION_NAMES):
+            lines.append(f"{name:<{width}}  {self.x[r + j]:>12.5g}  {self.std[r + j]:>9.2g}")
+        lines.append(
+            f"k from the model's links: {self.k:.6g} ± {self.k_std:.2g} counts/(N m); condition number "
+            f"{self.cond:.4g}; {self.n_samples} samples; residual sigma {self.sigma:.4g} counts"
+        )
+        return "\n".join(lines)
+
+
+def identify_full(
+    robot: Robot,
+    samples: Samples,
+    *,
+    base: BaseParameters | None = None,
+    velocity_threshold: float = DEFAULT_VELOCITY_THRESHOLD,
+    weights: npt.ArrayLike | None = None,
+    cond_limit: float = COND_LIMIT,
+    cond_warn: float = COND_WARN,
+) -> FullResult:
+    """Base parameters k pi_base and friction by least squares on the projected equations.
+
+    Args:
+        robot: Geometry (and the link model used only to derive k).
+        samples: States and commands.
+        base: Base-parameter reduction; computed by :func:`inertial.base_parameters` if None.
+        velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s].
+        weights: Optional positive weight per sample (N,), before the slow ones are dropped.
+        cond_limit: Condition number above which the data count as not exciting (error).
+        cond_warn: Condition number above which a warning is issued.
+
+    Raises:
+        IdentificationError: too few samples, or parameters not excited (named).
+        InputError: bad weights or threshold.
+    """
+    if not isinstance(samples, Samples):
+        raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
+    base = inertial.base_parameters(robot) if base is None else base
+    w = _sample_weights(weights, len(samples))
+    mask = np.all(np.abs(samples.dtheta[:, :3]) > velocity_threshold, axis=1)
+    used = samples.moving(velocity_threshold)
+    nx = len(base) + len(FRICTION_NAMES)
+    if len(used) < nx:
+        raise IdentificationError(
+            f"only {len(used)} of {len(samples)} samples have every |dta_i| > {velocity_threshold!r} rad/s: "
+            f"need at least {nx} for the {len(base)} base and {len(FRICTION_NAMES)} friction parameters"
+        )
+    W, y = full_regressor(robot, used, base)
+    if w is not None:
+        sw = np.repeat(np.sqrt(w[mask]), 2)
+        W, y = W * sw[:, None], y * sw
+    names = [*base.combinations(), *FRICTION_NAMES]
+    fit = solve(
+        W, y, names, hints=friction_hints(used.dtheta[:, :3]), cond_limit=cond_limit, cond_warn=cond_warn
+    )
+    # k = argmin |W_b (x_b - k pi_b)|: linear in x_b, k = c^T x_b
+    r = len(base)
+    model_base = base.of(inertial.standard_parameters(robot))
+    g = W[:, :r] @ model_base
+    c = W[:, :r].T @ g / (g @ g)
+    k = float(c @ fit.x[:r])
+    k_std = float(np.sqrt(c @ fit.cov[:r, :r] @ c))
+    return FullResult(base, fit.x, fit.std, fit.cov, fit.cond, fit.sigma, len(used), k, k_std, model_base)

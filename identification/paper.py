@@ -1,0 +1,256 @@
+"""The paper's identification (SPEC.md section 4, eqs 21-28): k and the friction of eq 23.
+
+With the link parameters of Table 1 known, D = M ddtheta + C dtheta [N m] is computed from the
+states, and eq 24, P (k D + f - u) = 0 with u the commands [counts], is linear in
+p = [k, fv1, fv2, fv3, d1+fs1, d1-fs1, d2+fs2, d2-fs2, d3+fs3, d3-fs3] (eq 26): per sample and per
+row i of the left factor (eq 27, 28),
+
+    W_i = [sum_j P_ij D_j, P_i1 dta1, P_i2 dta2, P_i3 dta3, u_i1, l_i1, u_i2, l_i2, u_i3, l_i3],
+    t_i = sum_{j=1..3} P_ij u_j,   u_ik = P_ik [dta_k > 0],  l_ik = P_ik [dta_k < 0].
+
+The left factor is either the paper's P (``rows="paper"``: its six rows, of rank 2) or, by default,
+the two orthonormal motor-space rows B of :func:`identification.projection.motion_basis`
+(``rows="motor"``); both have the null space range(A^T) (module docstring there). Units (board.py):
+f in counts with dta in rad/s, D in N m, u in counts, so k is in counts/(N m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from gpm.board import Board, Friction
+from gpm.errors import IdentificationError, InputError
+from gpm.robot import Robot
+from identification import projection
+from identification.lstsq import COND_LIMIT, COND_WARN, solve
+from identification.prediction import Prediction, friction_counts, make_prediction
+from identification.samples import Samples
+
+PAPER_NAMES = ("k", "fv1", "fv2", "fv3", "d1+fs1", "d1-fs1", "d2+fs2", "d2-fs2", "d3+fs3", "d3-fs3")
+"""The ten unknowns of eq 26, in that order."""
+
+FRICTION_NAMES = PAPER_NAMES[1:]
+
+DEFAULT_VELOCITY_THRESHOLD = 0.02
+"""Samples with some |dta_i| at or below this are not used [rad/s] (eq 23's sign undefined)."""
+
+
+def left_factor(robot: Robot, theta: np.ndarray, rows: str) -> np.ndarray:
+    """(N, r, 6) rows annihilating A^T: the paper's P (r = 6, eq 22) or the motor basis B (r = 2)."""
+    if rows == "motor":
+        return projection.motion_basis(robot.params, theta, robot.singular_tol)
+    if rows == "paper":
+        return projection.projectors(robot.params, theta)
+    raise InputError(
+        f"rows={rows!r} must be 'motor' (2 orthonormal rows) or 'paper' (the 6 rows of P, eq 22)"
+    )
+
+
+def friction_regressor(Pa: np.ndarray, dta: np.ndarray) -> np.ndarray:
+    """The nine friction columns of eq 27 (N, r, 9) from P's active block Pa (N, r, 3), dta (N, 3).
+
+    Order fv1..3, then d_k + fs_k, d_k - fs_k per joint k (eq 26).
+    """
+    n, r, _ = Pa.shape
+    out = np.empty((n, r, 9))
+    out[:, :, 0:3] = Pa * dta[:, None, :]
+    out[:, :, 3::2] = Pa * (dta > 0)[:, None, :]
+    out[:, :, 4::2] = Pa * (dta < 0)[:, None, :]
+    return out
+
+
+def friction_hints(dta: np.ndarray) -> dict[str, str]:
+    """Why a friction column may be zero: the joint never moves in that direction."""
+    hints = {}
+    for k in range(3):
+        if not np.any(dta[:, k] > 0):
+            hints[f"d{k + 1}+fs{k + 1}"] = f"active joint {k + 1} never moves with dta{k + 1} > 0"
+        if not np.any(dta[:, k] < 0):
+            hints[f"d{k + 1}-fs{k + 1}"] = f"active joint {k + 1} never moves with dta{k + 1} < 0"
+        if not np.any(dta[:, k] != 0):
+            hints[f"fv{k + 1}"] = f"active joint {k + 1} does not move"
+    return hints
+
+
+def paper_regressor(robot: Robot, samples: Samples, rows: str = "motor") -> tuple[np.ndarray, np.ndarray]:
+    """Stacked W (N r, 10) and t (N r,) of eqs 25-28, r rows per sample (module docstring)."""
+    P = left_factor(robot, samples.theta, rows)
+    D = projection.inverse_dynamics(robot.params, samples.theta, samples.dtheta, samples.ddtheta)
+    Pa = P[:, :, :3]
+    n, r, _ = P.shape
+    W = np.empty((n, r, 10))
+    W[:, :, 0] = np.einsum("nij,nj->ni", P, D)
+    W[:, :, 1:] = friction_regressor(Pa, samples.dtheta[:, :3])
+    t = np.einsum("nij,nj->ni", Pa, samples.command)
+    return W.reshape(n * r, 10), t.reshape(n * r)
+
+
+def _sample_weights(weights: npt.ArrayLike | None, n: int) -> np.ndarray | None:
+    if weights is None:
+        return None
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (n,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise InputError(f"weights must be {n} finite positive values (one per sample), got shape {w.shape}")
+    return w
+
+
+@dataclass(frozen=True, eq=False)
+class PaperResult:
+    """The ten parameters of eq 26 with their statistics.
+
+    Attributes:
+        p: Estimate in the order of :data:`PAPER_NAMES` [counts/(N m), counts/(rad/s), counts].
+        std: Standard deviations of p (see :mod:`identification.lstsq` on their optimism).
+        cov: Covariance of p (10, 10).
+        cond: Condition number of the stacked W, columns scaled to unit norm.
+        sigma: Residual standard deviation of eq 25 [counts].
+        n_samples: Samples used (after removing slow ones).
+        rows: Left factor used, "motor" or "paper".
+    """
+
+    p: np.ndarray
+    std: np.ndarray
+    cov: np.ndarray
+    cond: float
+    sigma: float
+    n_samples: int
+    rows: str
+
+    names = PAPER_NAMES
+
+    @property
+    def k(self) -> float:
+        """Counts per newton-metre [counts/(N m)]."""
+        return float(self.p[0])
+
+    @property
+    def fv(self) -> np.ndarray:
+        """Viscous coefficients (3,) [counts/(rad/s)]."""
+        return self.p[1:4].copy()
+
+    @property
+    def d_plus_fs(self) -> np.ndarray:
+        """d_i + fs_i (3,) [counts]: the constant part of f when dta_i > 0."""
+        return self.p[4::2].copy()
+
+    @property
+    def d_minus_fs(self) -> np.ndarray:
+        """d_i - fs_i (3,) [counts]: the constant part of f when dta_i < 0."""
+        return self.p[5::2].copy()
+
+    @property
+    def fs(self) -> np.ndarray:
+        """Coulomb friction fs_i = ((d+fs) - (d-fs)) / 2 (3,) [counts]."""
+        return 0.5 * (self.d_plus_fs - self.d_minus_fs)
+
+    @property
+    def d(self) -> np.ndarray:
+        """Zero drift d_i = ((d+fs) + (d-fs)) / 2 (3,) [counts]."""
+        return 0.5 * (self.d_plus_fs + self.d_minus_fs)
+
+    def _half_std(self, sign: float) -> np.ndarray:
+        i, j = np.arange(4, 10, 2), np.arange(5, 10, 2)
+        var = self.cov[i, i] + self.cov[j, j] + 2 * sign * self.cov[i, j]
+        return 0.5 * np.sqrt(np.maximum(var, 0.0))
+
+    @property
+    def fs_std(self) -> np.ndarray:
+        """Standard deviation of fs (3,) [counts]."""
+        return self._half_std(-1.0)
+
+    @property
+    def d_std(self) -> np.ndarray:
+        """Standard deviation of d (3,) [counts]."""
+        return self._half_std(+1.0)
+
+    def board(self, period: float = Board().period) -> Board:
+        """The board record with the identified k."""
+        return Board(k=self.k, period=period)
+
+    def friction(self) -> Friction:
+        """The identified friction as a :class:`gpm.board.Friction` (raises if fv or fs < 0)."""
+        return Friction(fv=tuple(self.fv), fs=tuple(self.fs), d=tuple(self.d))
+
+    def predict(self, robot: Robot, samples: Samples) -> Prediction:
+        """Commands of ``samples``' motion by eq 24 with these parameters (:mod:`.prediction`)."""
+        B = projection.motion_basis(robot.params, samples.theta, robot.singular_tol)
+        D = projection.inverse_dynamics(robot.params, samples.theta, samples.dtheta, samples.ddtheta)
+        f = friction_counts(self.fv, self.d_plus_fs, self.d_minus_fs, samples.dtheta[:, :3])
+        return make_prediction(samples.t, B, self.k * D, f)
+
+    def table(self) -> str:
+        """The estimate in the layout of the paper's Table 2, with +/- one standard deviation."""
+
+        def row(label: str, values: np.ndarray, stds: np.ndarray) -> str:
+            cells = "".join(f"{v:>12.1f} ± {s:<8.2g}" for v, s in zip(values, stds, strict=True))
+            return f"{label:<12}{cells}"
+
+        i_up, i_lo = np.arange(4, 10, 2), np.arange(5, 10, 2)
+        lines = [
+            "Identified parameters (board units; velocity in rad/s), estimate ± 1 standard deviation",
+            f"{'':<12}" + "".join(f"{'active joint ' + str(j):>23}" for j in (1, 2, 3)),
+            row("fv", self.fv, self.std[1:4]),
+            row("d + fs", self.d_plus_fs, self.std[i_up]),
+            row("d - fs", self.d_minus_fs, self.std[i_lo]),
+            row("fs", self.fs, self.fs_std),
+            row("d", self.d, self.d_std),
+            f"{'k (shared)':<12}{self.k:>12.1f} ± {self.std[0]:<8.2g}",
+            f"condition number {self.cond:.4g}; {self.n_samples} samples ({self.rows} rows); "
+            f"residual sigma {self.sigma:.4g} counts",
+        ]
+        return "\n".join(lines)
+
+
+def identify_paper(
+    robot: Robot,
+    samples: Samples,
+    *,
+    velocity_threshold: float = DEFAULT_VELOCITY_THRESHOLD,
+    rows: str = "motor",
+    weights: npt.ArrayLike | None = None,
+    cond_limit: float = COND_LIMIT,
+    cond_warn: float = COND_WARN,
+) -> PaperResult:
+    """Eqs 24-28 by least squares, with Table 1 (``robot.params``) known.
+
+    Args:
+        robot: The model whose link parameters give D.
+        samples: States and commands (e.g. :func:`identification.samples.from_log`).
+        velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s].
+        rows: "motor" (2 orthonormal rows per sample, default) or "paper" (the 6 rows of P).
+        weights: Optional positive weight per sample (N,), before the slow ones are dropped.
+        cond_limit: Condition number above which the data count as not exciting (error).
+        cond_warn: Condition number above which a warning is issued.
+
+    Raises:
+        IdentificationError: too few samples, or parameters not excited (named).
+        InputError: bad rows, weights or threshold.
+        SingularityError: a sample at a singular pose.
+    """
+    if not isinstance(samples, Samples):
+        raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
+    w = _sample_weights(weights, len(samples))
+    mask = np.all(np.abs(samples.dtheta[:, :3]) > velocity_threshold, axis=1)
+    used = samples.moving(velocity_threshold)
+    if len(used) < len(PAPER_NAMES):
+        raise IdentificationError(
+            f"only {len(used)} of {len(samples)} samples have every |dta_i| > {velocity_threshold!r} rad/s: "
+            f"need at least {len(PAPER_NAMES)} for the {len(PAPER_NAMES)} parameters of eq 26"
+        )
+    W, t = paper_regressor(robot, used, rows)
+    if w is not None:
+        r = W.shape[0] // max(len(used), 1)
+        sw = np.repeat(np.sqrt(w[mask]), r)
+        W, t = W * sw[:, None], t * sw
+    fit = solve(
+        W,
+        t,
+        PAPER_NAMES,
+        hints=friction_hints(used.dtheta[:, :3]),
+        cond_limit=cond_limit,
+        cond_warn=cond_warn,
+    )
+    return PaperResult(fit.x, fit.std, fit.cov, fit.cond, fit.sigma, len(used), rows)

@@ -1,0 +1,250 @@
+"""Joint states and motor commands ready for identification, and how to get them from a run log.
+
+From a :class:`~identification.runlog.RunLog` (:func:`from_log`):
+
+1. the passive angles from the measured active ones by the forward kinematics (intersection of
+   the elbow circles, :func:`gpm.kinematics.forward_kinematics`, here batched);
+2. the six angles low-pass filtered by a zero-phase Butterworth filter (``scipy.signal.butter`` and
+   ``sosfiltfilt``: the squared magnitude response, no phase lag), then differentiated twice by
+   central differences. The filter is linear and time-invariant, so the velocity is also the filtered
+   derivative of the raw angles, as SPEC.md section 4 describes ("accelerations from a second
+   differentiation of the low-pass filtered velocity");
+3. the commands moved by half a sample (zero-order hold, see :func:`from_log`) and passed through
+   the same filter, so that both sides of eq 24 see the same filtering;
+4. the filter's start and end transients trimmed off.
+
+Samples where an active joint barely moves are removed by :meth:`Samples.moving` at identification
+time: there sign(dta_i) in eq 23 is undefined and the Coulomb term cannot be attributed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from scipy import signal
+
+from gpm import kinematics as kin
+from gpm.errors import IdentificationError, InputError, SingularityError, WorkspaceError
+from gpm.robot import Robot
+from identification.runlog import RunLog, as_series
+
+
+@dataclass(frozen=True, eq=False)
+class Samples:
+    """Joint states and commands at N instants: the data of the identification equations (eq 24).
+
+    Attributes:
+        t: Times (N,) [s].
+        theta: Joint angles (N, 6) [rad], paper order [ta1, ta2, ta3, tb1, tb2, tb3].
+        dtheta: Joint velocities (N, 6) [rad/s].
+        ddtheta: Joint accelerations (N, 6) [rad/s^2].
+        command: Motor commands (N, 3) [counts] acting at those instants.
+
+    Raises:
+        InputError: wrong shapes, different lengths, NaN or inf.
+    """
+
+    t: np.ndarray
+    theta: np.ndarray
+    dtheta: np.ndarray
+    ddtheta: np.ndarray
+    command: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = as_series(self.t, "t", None)
+        fields = {"theta": 6, "dtheta": 6, "ddtheta": 6, "command": 3}
+        arrays = {name: as_series(getattr(self, name), name, w) for name, w in fields.items()}
+        lengths = {"t": t.shape[0], **{name: a.shape[0] for name, a in arrays.items()}}
+        if len(set(lengths.values())) != 1:
+            raise InputError(f"all arrays must have the same number of samples, got {lengths}")
+        object.__setattr__(self, "t", t)
+        for name, a in arrays.items():
+            object.__setattr__(self, name, a)
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def select(self, index: npt.ArrayLike) -> Samples:
+        """The samples at ``index`` (boolean mask or integer indices)."""
+        i = np.asarray(index)
+        return Samples(self.t[i], self.theta[i], self.dtheta[i], self.ddtheta[i], self.command[i])
+
+    def moving(self, threshold: float) -> Samples:
+        """The samples where every active joint moves: |dta_i| > threshold [rad/s] for i = 1, 2, 3.
+
+        Eq 23's sign(dta_i) is undefined at rest, and an estimated velocity near zero may have
+        the wrong sign.
+        """
+        if not (np.isfinite(threshold) and threshold >= 0):
+            raise InputError(f"velocity threshold={threshold!r} rad/s must be finite and >= 0")
+        return self.select(np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1))
+
+
+def forward_kinematics_batch(robot: Robot, theta_a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All six angles (N, 6) [rad] and the loop residual (N,) [m] from measured active angles (N, 3).
+
+    The batched form of :func:`gpm.kinematics.forward_kinematics`, same rules: O is an
+    intersection O = (B_i + B_j)/2 +/- sqrt(l^2 - h^2) n of the circles of radius l about two elbows
+    (eq 4) that bends chains i and j as their working modes say; of two such, the one nearer the
+    third chain's circle; of the pairs, the one whose distal links are farthest from parallel. The
+    residual is | |O - B_k| - l | for the third chain k.
+
+    Raises:
+        WorkspaceError: no pair of elbows gives a valid assembly at some sample.
+        SingularityError: all distal links are parallel at some sample.
+    """
+    params, modes = robot.params, robot.modes
+    l = params.length
+    base = np.asarray(params.base)
+    B = kin.elbows(params, theta_a)  # (N, 3, 2)
+    n = theta_a.shape[0]
+
+    def bends_as_mode(o: np.ndarray, c: int) -> np.ndarray:
+        a, r = B[:, c] - base[c], o - B[:, c]
+        bend = a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]  # l^2 sin(tb_c - ta_c)
+        return (np.sign(bend) == -modes[c]) | (np.abs(bend) < 1e-15)
+
+    best_q = np.full(n, -1.0)
+    best_o = np.zeros((n, 2))
+    best_r = np.zeros(n)
+    for i, j in kin.PAIRS:
+        k = 3 - i - j
+        chord = B[:, j] - B[:, i]
+        h = 0.5 * np.hypot(chord[:, 0], chord[:, 1])
+        valid = (h <= l) & (h >= 1e-12)
+        hs = np.where(valid, h, 1.0)
+        s = np.sqrt(np.maximum(l * l - hs * hs, 0.0))
+        normal = np.stack([-chord[:, 1], chord[:, 0]], axis=1) / (2.0 * hs[:, None])
+        mid = 0.5 * (B[:, i] + B[:, j])
+        chosen, res = np.zeros((n, 2)), np.full(n, np.inf)
+        for sign in (1.0, -1.0):
+            o = mid + sign * s[:, None] * normal
+            rk = np.abs(np.hypot(*(o - B[:, k]).T) - l)
+            ok = valid & bends_as_mode(o, i) & bends_as_mode(o, j) & (rk < res)
+            chosen[ok], res[ok] = o[ok], rk[ok]
+        found = np.isfinite(res)
+        ri, rj = chosen - B[:, i], chosen - B[:, j]
+        quality = np.where(found, np.abs(ri[:, 0] * rj[:, 1] - ri[:, 1] * rj[:, 0]) / (l * l), -1.0)
+        better = quality > best_q
+        best_q[better], best_o[better], best_r[better] = quality[better], chosen[better], res[better]
+    if np.any(best_q < 0):
+        m = int(np.argmax(best_q < 0))
+        raise WorkspaceError(
+            f"active angles {theta_a[m].round(9)} rad at sample {m} do not close any loop in working "
+            f"modes {modes}: every pair of elbows is more than 2 l={params.reach:.9g} m apart, or "
+            f"bends a chain against its mode"
+        )
+    if np.any(best_q < 1e-9):
+        m = int(np.argmin(best_q))
+        raise SingularityError(
+            f"active angles {theta_a[m].round(9)} rad at sample {m} put all distal links parallel "
+            f"(direct singularity): the end-effector is not determined"
+        )
+    rel = best_o[:, None, :] - B  # (N, 3, 2)
+    tb = np.arctan2(rel[..., 1], rel[..., 0])
+    theta = np.concatenate([theta_a, theta_a + kin._wrap(tb - theta_a)], axis=1)
+    return theta, best_r
+
+
+def from_simulation(result: Any, robot: Robot) -> Samples:
+    """Exact samples of a :func:`gpm.simulate` run: true states, no quantization, no differentiation.
+
+    The accelerations at each instant t_k are the constrained forward dynamics (eq 15) of the true
+    state under the torque the joints received, ``tau - friction`` (both recorded by the simulator);
+    the commands are the recorded ones. Use them to test the identification equations exactly; a
+    real log only has what :meth:`RunLog.from_simulation` keeps.
+    """
+    theta, dtheta = np.asarray(result.theta), np.asarray(result.dtheta)
+    net = np.asarray(result.tau) - np.asarray(result.friction)
+    ddtheta = np.array([robot.forward_dynamics(theta[n], dtheta[n], net[n]) for n in range(theta.shape[0])])
+    return Samples(result.t, theta, dtheta, ddtheta, result.command)
+
+
+def from_log(
+    log: RunLog,
+    robot: Robot,
+    *,
+    cutoff: float = 20.0,
+    order: int = 4,
+    trim: float | None = None,
+    command_delay: float = 0.5,
+    filter_command: bool = True,
+    max_loop_residual: float = 1e-3,
+) -> Samples:
+    """Joint states and commands from a logged run (module docstring, steps 1 to 4).
+
+    Args:
+        log: The run: times, measured active angles, commands.
+        robot: Geometry and working modes for the forward kinematics.
+        cutoff: Butterworth cut-off frequency [Hz], below the Nyquist frequency 1 / (2 period).
+        order: Butterworth order (applied forwards and backwards: twice that order in magnitude).
+        trim: Time cut off at each end against the filter transients [s]; default 2 / cutoff.
+        command_delay: Delay of the effective command behind the logged one, in samples. A command
+            held from t[n] to t[n+1] acts, on the centred differences at t[n], as the mean of
+            u[n-1] and u[n]: 0.5 for a zero-order hold. 0 keeps the log as it is.
+        filter_command: Pass the commands through the same zero-phase filter.
+        max_loop_residual: Largest accepted misfit of the redundant chain [m]: measured angles
+            that do not close the loop (encoder offsets, wrong geometry) are rejected.
+
+    Returns:
+        The samples, without the trimmed ends (velocities near zero are kept).
+
+    Raises:
+        InputError: non-uniform sampling, cut-off at or above Nyquist, bad filter settings,
+            active angles that do not close the loop.
+        IdentificationError: too few samples for the filter and the trim.
+    """
+    if not isinstance(log, RunLog):
+        raise InputError(f"log must be an identification.RunLog, got {type(log).__name__}")
+    period = log.period
+    dt = np.diff(log.t)
+    if np.max(np.abs(dt - period)) > 1e-3 * period:
+        n = int(np.argmax(np.abs(dt - period)))
+        raise InputError(
+            f"sampling must be uniform for the filter: t[{n + 1}] - t[{n}]={dt[n]!r} s differs from "
+            f"the median period {period!r} s by more than 0.1 %"
+        )
+    nyquist = 0.5 / period
+    if not (np.isfinite(cutoff) and 0 < cutoff < nyquist):
+        raise InputError(f"cutoff={cutoff!r} Hz must be in (0, {nyquist:.6g}) Hz (Nyquist of the log)")
+    if int(order) != order or not 1 <= order <= 10:
+        raise InputError(f"filter order={order!r} must be an integer in [1, 10]")
+    trim = 2.0 / cutoff if trim is None else float(trim)
+    if not (np.isfinite(trim) and trim >= 0):
+        raise InputError(f"trim={trim!r} s must be finite and >= 0")
+    if not (np.isfinite(command_delay) and 0 <= command_delay <= 1):
+        raise InputError(f"command_delay={command_delay!r} samples must be in [0, 1]")
+    sos = signal.butter(int(order), cutoff, btype="low", fs=1.0 / period, output="sos")
+    padlen = 3 * (2 * sos.shape[0] + 1)
+    n_trim = max(1, int(np.ceil(trim / period - 1e-9)))
+    n = len(log)
+    if n <= max(padlen, 2 * n_trim + 2):
+        raise IdentificationError(
+            f"the log has {n} samples: too few for a filter of order {order} (needs more than "
+            f"{padlen}) with {n_trim} samples trimmed at each end"
+        )
+
+    theta, residual = forward_kinematics_batch(robot, np.unwrap(log.theta_a, axis=0))
+    if np.max(residual) > max_loop_residual:
+        m = int(np.argmax(residual))
+        raise InputError(
+            f"measured active angles do not close the loop: the redundant chain misses by "
+            f"{residual[m]:.3g} m > max_loop_residual={max_loop_residual:.3g} m at sample {m} "
+            f"(t={log.t[m]:.6g} s); check encoder offsets and geometry"
+        )
+    theta_f = signal.sosfiltfilt(sos, theta, axis=0)
+    dtheta = np.gradient(theta_f, period, axis=0, edge_order=2)
+    ddtheta = np.empty_like(theta_f)
+    ddtheta[1:-1] = (theta_f[2:] - 2.0 * theta_f[1:-1] + theta_f[:-2]) / period**2
+    ddtheta[0], ddtheta[-1] = ddtheta[1], ddtheta[-2]  # trimmed below
+
+    u = np.asarray(log.command)
+    if command_delay > 0:
+        u = (1.0 - command_delay) * u + command_delay * np.vstack([u[:1], u[:-1]])
+    if filter_command:
+        u = signal.sosfiltfilt(sos, u, axis=0)
+    keep = slice(n_trim, n - n_trim)
+    return Samples(log.t[keep], theta_f[keep], dtheta[keep], ddtheta[keep], u[keep])

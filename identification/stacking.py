@@ -1,0 +1,111 @@
+"""From per-sample equations to one least-squares system: parallel filtering, selection, weights.
+
+Per sample n the identification equations are W_n x = y_n (r rows). Before stacking:
+
+1. *Parallel filtering* (optional, default on): every column of W and y is passed, as a time
+   series, through the same zero-phase Butterworth low-pass filter. A linear filter applied to both
+   sides keeps W x = y exact for any x, so nothing is lost on exact data; on measured data it
+   removes, identically from both sides, what the state estimate cannot follow, chiefly the steps
+   of the Coulomb term of eq 23 at velocity reversals, which the command contains but a filtered
+   velocity smooths (Gautier 1997, "Dynamic identification of robots with power model", ICRA, and
+   Khalil and Dombre 2002, section 12.5.2, "parallel filtering"). It needs uniformly sampled data.
+2. *Selection*: samples where some |dta_i| <= the velocity threshold are dropped (sign(dta_i) in
+   eq 23 undefined there, the estimated sign unreliable), after the filter so that the filter sees
+   a continuous series.
+3. *Weights*: optional positive weight per sample, applied as sqrt(w) to its rows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+from scipy import signal
+
+from gpm.errors import IdentificationError, InputError
+from identification.samples import Samples
+
+DEFAULT_VELOCITY_THRESHOLD = 0.02
+"""Samples with some |dta_i| at or below this are not used [rad/s] (eq 23's sign undefined)."""
+
+DEFAULT_PARALLEL_CUTOFF = 20.0
+"""Cut-off of the parallel filter [Hz] (None: no filter)."""
+
+PARALLEL_ORDER = 4
+"""Order of the parallel Butterworth filter (applied forwards and backwards)."""
+
+
+def moving_mask(samples: Samples, velocity_threshold: float) -> np.ndarray:
+    """True where every |dta_i| > velocity_threshold [rad/s]."""
+    if not (np.isfinite(velocity_threshold) and velocity_threshold >= 0):
+        raise InputError(f"velocity_threshold={velocity_threshold!r} rad/s must be finite and >= 0")
+    return np.all(np.abs(samples.dtheta[:, :3]) > velocity_threshold, axis=1)
+
+
+def parallel_filter(x: np.ndarray, t: np.ndarray, cutoff: float) -> np.ndarray:
+    """x (N, ...) filtered along time by the zero-phase Butterworth low-pass at ``cutoff`` [Hz].
+
+    Raises:
+        InputError: non-uniform t, cut-off not below Nyquist.
+        IdentificationError: too few samples for the filter.
+    """
+    dt = np.diff(t)
+    period = float(np.median(dt)) if dt.size else 0.0
+    if dt.size == 0 or np.max(np.abs(dt - period)) > 1e-3 * period:
+        raise InputError(
+            "parallel filtering needs uniformly sampled data (contiguous samples, e.g. from "
+            "identification.from_log); pass parallel_cutoff=None for scattered samples"
+        )
+    nyquist = 0.5 / period
+    if not (np.isfinite(cutoff) and 0 < cutoff < nyquist):
+        raise InputError(f"parallel_cutoff={cutoff!r} Hz must be in (0, {nyquist:.6g}) Hz (Nyquist)")
+    sos = signal.butter(PARALLEL_ORDER, cutoff, btype="low", fs=1.0 / period, output="sos")
+    padlen = 3 * (2 * sos.shape[0] + 1)
+    if x.shape[0] <= padlen:
+        raise IdentificationError(
+            f"{x.shape[0]} samples are too few for the parallel filter (needs more than {padlen})"
+        )
+    return signal.sosfiltfilt(sos, x, axis=0)
+
+
+def sample_weights(weights: npt.ArrayLike | None, n: int) -> np.ndarray | None:
+    """Validated per-sample weights (n,), or None."""
+    if weights is None:
+        return None
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (n,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise InputError(f"weights must be {n} finite positive values (one per sample), got shape {w.shape}")
+    return w
+
+
+def stack(
+    W: np.ndarray,
+    y: np.ndarray,
+    samples: Samples,
+    *,
+    velocity_threshold: float,
+    parallel_cutoff: float | None,
+    weights: npt.ArrayLike | None,
+    min_samples: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stacked (m, c) system and the mask of used samples, from W (N, r, c), y (N, r) (module docstring).
+
+    Raises:
+        IdentificationError: fewer than ``min_samples`` samples left after the selection.
+    """
+    n = len(samples)
+    w = sample_weights(weights, n)
+    mask = moving_mask(samples, velocity_threshold)
+    used = int(mask.sum())
+    if used < min_samples:
+        raise IdentificationError(
+            f"only {used} of {n} samples have every |dta_i| > {velocity_threshold!r} rad/s: need at "
+            f"least {min_samples} for {W.shape[2]} parameters"
+        )
+    if parallel_cutoff is not None:
+        W = parallel_filter(W, samples.t, parallel_cutoff)
+        y = parallel_filter(y, samples.t, parallel_cutoff)
+    W, y = W[mask], y[mask]
+    if w is not None:
+        sw = np.sqrt(w[mask])
+        W, y = W * sw[:, None, None], y * sw[:, None]
+    return W.reshape(-1, W.shape[2]), y.reshape(-1), mask

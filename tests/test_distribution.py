@@ -1,0 +1,359 @@
+"""Torque distribution (controllers.feedforward, .distribution, .explicit, .qp) against independent truth.
+
+Truth: the paper's closed form (tests/closed_form.py: M, C, G, KKT forward dynamics, eqs 12-20),
+Table 2 by hand, scipy's null space and bounded least squares, and the one-dimensional solution
+line tau = tau_p + s n of G_a^T tau = b solved by hand inside the tests.
+
+Scales: the feed-forward of motions up to 1 m/s and 10 m/s^2 is <= ~10 N m; b = G^T D is a
+force at the end-effector, <= ~100 N. Relative 1e-9 on the equality is the brief's bound for the
+QP (its eps_abs is 1e-11 N); 1e-12 N m is used where only rounding separates two computations.
+"""
+
+from __future__ import annotations
+
+import closed_form as cf
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.optimize
+from conftest import PROPERTY, ee_accelerations, ee_velocities, reachable_points
+from hypothesis import given
+from hypothesis import strategies as st
+
+import gpm
+from controllers import (
+    STRATEGIES,
+    DistributionResult,
+    FeedForwardEquation,
+    MotorFailure,
+    make_distribution,
+)
+from controllers.explicit import minmax_on_line
+from gpm.board import TABLE2, Board
+
+P0 = gpm.GPM2002
+ROBOT = gpm.Robot()
+BOARD = Board()
+K = 1481.6  # Table 2
+LIMIT = 32767.0 / K  # the default limit [N m]
+S = {name: make_distribution(name, ROBOT) for name in STRATEGIES}
+WIDE = {name: make_distribution(name, ROBOT, limit=1e3) for name in STRATEGIES}  # limits never active
+
+
+@st.composite
+def motions(draw, max_speed: float = 0.5, max_acc: float = 10.0):
+    """A loop-consistent desired motion (theta, dtheta, ddtheta) (6,) each, away from singularities.
+
+    Up to the paper's 0.5 m/s and 10 m/s^2 (section 5.3), |sin(tb_i - ta_i)| >= 0.3.
+    """
+    p = draw(reachable_points(min_sine=0.3))
+    jt = ROBOT.joint_trajectory(
+        p[None], draw(ee_velocities(max_speed))[None], draw(ee_accelerations(max_acc))[None]
+    )
+    return jt.theta[0], jt.dtheta[0], jt.ddtheta[0]
+
+
+def truth(theta, dtheta, ddtheta):
+    """G_a, b = G^T D + G_a^T f_a, f_a, D, tau_p, unit null vector n (tension), from SPEC.md alone."""
+    G = cf.velocity_map(P0, theta)
+    Ga = G[:3]
+    D = cf.mass_matrix(P0, theta) @ ddtheta + cf.coriolis(P0, theta, dtheta) @ dtheta
+    v = dtheta[:3]
+    fs = (np.array([625.4, 392.6, 417.8]) - np.array([-923.6, -567.8, -651.6])) / 2
+    d = (np.array([625.4, 392.6, 417.8]) + np.array([-923.6, -567.8, -651.6])) / 2
+    fa = (d + np.sign(v) * fs + np.array([1425.5, 2363.1, 1947.0]) * v) / K  # eq 33 [N m]
+    b = G.T @ D + Ga.T @ fa
+    tp = np.linalg.pinv(Ga.T) @ b
+    n = scipy.linalg.null_space(Ga.T)[:, 0]
+    sines = np.sin(theta[3:] - theta[:3])
+    if np.sum(n / sines) > 0:  # tension: force n_i g_i on O points back to elbow B_i on balance
+        n = -n
+    return Ga, b, fa, D, tp, n
+
+
+def box_interval(tp, n, lo, hi):
+    """[s_lo, s_hi] with lo <= tp + s n <= hi, by hand (all |n_i| > 0 here)."""
+    a, c = (lo - tp) / n, (hi - tp) / n
+    return np.max(np.minimum(a, c)), np.min(np.maximum(a, c))
+
+
+def eq_error(Ga, b, tau):
+    """Relative residual of G_a^T tau = b."""
+    return np.linalg.norm(Ga.T @ tau - b) / (np.linalg.norm(b) + np.linalg.norm(Ga) * np.linalg.norm(tau))
+
+
+# ------------------------------------------------------------------ the equation FF
+@PROPERTY
+@given(motions())
+def test_feedforward_equation_matches_closed_form(m):
+    Ga, b, fa, D, tp, n = truth(*m)
+    eq = S["pinv"].feedforward(*m)
+    np.testing.assert_allclose(eq.Ga, Ga, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(eq.b, b, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(eq.friction, fa, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(eq.D, D, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(eq.tau_p, tp, rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(eq.n, n, rtol=0, atol=1e-9)
+
+
+def test_internal_force_pulls_the_distal_links_at_the_circle_centre():
+    """Statics: torque n_i makes chain i push O with n_i g_i; tension means toward its elbow B_i."""
+    p = np.array([0.2165, 0.25])
+    theta = cf.ik(P0, p)
+    eq = S["pinv"].feedforward(theta, np.zeros(6), np.zeros(6))
+    G = cf.velocity_map(P0, theta)
+    forces = eq.n[:, None] * G[:3]
+    np.testing.assert_allclose(forces.sum(axis=0), 0.0, atol=1e-12)  # no net force: internal
+    elbows = np.asarray(P0.base) + P0.length * np.column_stack([np.cos(theta[:3]), np.sin(theta[:3])])
+    assert np.all(np.einsum("ij,ij->i", elbows - p, forces) > 0)
+
+
+@PROPERTY
+@given(motions(), st.sampled_from(["pinv", "qp", "preload", "minmax"]))
+def test_exact_strategies_reproduce_the_desired_acceleration(m, name):
+    """KKT forward dynamics (eqs 15, 18) under tau - f_a gives back ddtheta_d."""
+    theta, dtheta, ddtheta = m
+    res = WIDE[name](*m)
+    _, _, fa, _, _, _ = truth(*m)
+    dd, _ = cf.kkt_forward_dynamics(P0, theta, dtheta, res.tau - fa)
+    np.testing.assert_allclose(dd, ddtheta, rtol=0, atol=1e-7 * (1 + np.abs(ddtheta).max()))
+    assert res.feasible(atol=1e-9)
+
+
+@PROPERTY
+@given(motions())
+def test_paper_is_eq32_plus_eq33_and_reports_its_residual(m):
+    _, _, fa, D, tp, n = truth(*m)
+    res = S["paper"](*m)
+    np.testing.assert_allclose(res.tau, D[:3] + fa, rtol=0, atol=1e-10)
+    along = tp + n * (n @ res.tau)  # projection of tau on the solution line
+    np.testing.assert_allclose(res.residual, np.linalg.norm(res.tau - along), rtol=1e-6, atol=1e-12)
+    assert res.status == "approximate"
+
+
+# ------------------------------------------------------------------ pinv and qp
+@PROPERTY
+@given(motions())
+def test_qp_equals_pinv_without_active_limits(m):
+    Ga, b, _, _, tp, _ = truth(*m)
+    qp, pinv = WIDE["qp"](*m), S["pinv"](*m)
+    assert np.abs(tp).max() < 1e3
+    np.testing.assert_allclose(pinv.tau, tp, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(qp.tau, tp, rtol=0, atol=1e-9)
+    assert eq_error(Ga, b, qp.tau) < 1e-9
+    assert qp.status == "optimal" and not qp.active.any()
+    assert abs(pinv.internal) < 1e-12
+
+
+@PROPERTY
+@given(motions(), st.floats(0.3, 1.0), st.sampled_from([None, (1.0, 4.0, 0.25)]))
+def test_qp_with_active_limits_is_the_line_optimum(m, shrink, weights):
+    """Limits below |tau_p|: the QP must find min tau^T W tau on the line within the box."""
+    Ga, b, _, _, tp, n = truth(*m)
+    limit = shrink * np.abs(tp).max() + 1e-3
+    res = make_distribution("qp", ROBOT, limit=limit, weights=weights)(*m)
+    s_lo, s_hi = box_interval(tp, n, -limit, limit)
+    if s_lo > s_hi:
+        assert res.status == "infeasible"
+        return
+    W = np.diag(weights) if weights else np.eye(3)
+    s_star = np.clip(-(n @ W @ tp) / (n @ W @ n), s_lo, s_hi)
+    best = tp + s_star * n
+    assert res.status == "optimal"
+    assert eq_error(Ga, b, res.tau) < 1e-9
+    assert np.all(np.abs(res.tau) <= limit + 1e-9)
+    np.testing.assert_allclose(res.tau, best, rtol=0, atol=1e-6)
+    # never above any other feasible torque: a scan of the feasible segment
+    for s in np.linspace(s_lo, s_hi, 101):
+        other = tp + s * n
+        assert res.tau @ W @ res.tau <= other @ W @ other + 1e-9
+
+
+@PROPERTY
+@given(motions(), st.floats(0.01, 0.3))
+def test_qp_infeasible_limits_give_status_and_least_squares_fallback(m, limit):
+    Ga, b, _, _, tp, n = truth(*m)
+    s_lo, s_hi = box_interval(tp, n, -limit, limit)
+    res = make_distribution("qp", ROBOT, limit=limit)(*m)
+    if s_lo <= s_hi:
+        assert res.status == "optimal"
+        return
+    assert res.status == "infeasible"
+    assert np.all(np.abs(res.tau) <= limit + 1e-12)
+    lsq = scipy.optimize.lsq_linear(Ga.T, b, bounds=(-limit, limit), method="bvls", tol=1e-14)
+    np.testing.assert_allclose(
+        np.linalg.norm(Ga.T @ res.tau - b), np.linalg.norm(Ga.T @ lsq.x - b), rtol=1e-6, atol=1e-9
+    )
+    assert res.residual > 0 and not res.feasible()
+    with pytest.raises(gpm.InfeasibleError, match="infeasible"):
+        res.check()
+
+
+def test_failed_motor_gives_the_unique_two_chain_solution():
+    theta, dtheta, ddtheta = (
+        x[0] for x in ROBOT.joint_trajectory([[0.22, 0.26]], [[0.3, -0.1]], [[2.0, 3.0]])
+    )
+    Ga, b, _, _, _, _ = truth(theta, dtheta, ddtheta)
+    for name in ("qp", "preload", "minmax"):
+        for j in range(3):
+            s = make_distribution(name, ROBOT, failure=MotorFailure(j, 0.5))
+            before = s(theta, dtheta, ddtheta, t=0.0)
+            assert before.tau[j] != 0.0
+            res = s(theta, dtheta, ddtheta, t=0.5)
+            keep = [i for i in range(3) if i != j]
+            expected = np.zeros(3)
+            expected[keep] = np.linalg.solve(Ga[keep].T, b)
+            np.testing.assert_allclose(res.tau, expected, rtol=0, atol=1e-8, err_msg=f"{name} motor {j}")
+            # the unique solution may miss a preload margin: then that one is dropped ("relaxed")
+            assert res.status in (("optimal", "relaxed") if name == "preload" else ("optimal",))
+            assert res.active[j] == -1
+
+
+def test_failed_motor_at_a_two_chain_singularity_is_reported():
+    """Rows 0 and 1 of G_a parallel (distal links Lb1 and Lb2 aligned): n_2 = 0."""
+    Ga = np.array([[1.0, 0.0], [2.0, 0.0], [0.0, 1.0]])
+    n = np.array([2.0, -1.0, 0.0]) / np.sqrt(5.0)
+    b = np.array([3.0, 1.0])
+    tp = np.linalg.pinv(Ga.T) @ b
+    eq = FeedForwardEquation(Ga, b, n, np.zeros(6), np.zeros(3), tp)
+    for name in ("qp", "minmax"):
+        res = make_distribution(name, ROBOT, failure=MotorFailure(2, 0.0)).solve(eq, 0.0)
+        assert res.status == "singular" and res.tau[2] == 0.0
+        # with tau_3 = 0 no torque yields the y force: least squares keeps x exact, y missing
+        np.testing.assert_allclose(Ga.T @ res.tau, [3.0, 0.0], atol=1e-6)
+        assert not res.feasible()
+
+
+def test_rate_limit_binds_then_relaxes():
+    jt = ROBOT.joint_trajectory(
+        [[0.22, 0.26], [0.22, 0.26]], [[0.3, -0.1], [0.3, -0.1]], [[2.0, 3.0], [-6.0, 5.0]]
+    )
+    m1, m2 = [(jt.theta[k], jt.dtheta[k], jt.ddtheta[k]) for k in (0, 1)]
+    Ga, b, _, _, tp, n = truth(*m2)
+    tau1 = truth(*m1)[4]
+    # smallest per-motor step reaching the new line: min over s of max |tp + s n - tau1|
+    grid = np.linspace(-20, 20, 400001)
+    need = np.abs(tp[None] + grid[:, None] * n[None] - tau1[None]).max(axis=1).min()
+    dt = 0.002
+    for rate, status in ((1.05 * need / dt, "optimal"), (0.5 * need / dt, "relaxed")):
+        s = make_distribution("qp", ROBOT, rate_limit=rate)
+        first = s(*m1, t=0.0)
+        np.testing.assert_allclose(first.tau, tau1, atol=1e-9)
+        res = s(*m2, t=dt)
+        assert res.status == status
+        assert eq_error(Ga, b, res.tau) < 1e-9
+        if status == "optimal":
+            assert np.all(np.abs(res.tau - tau1) <= rate * dt + 1e-9)
+            lo, hi = np.maximum(-LIMIT, tau1 - rate * dt), np.minimum(LIMIT, tau1 + rate * dt)
+            s_lo, s_hi = box_interval(tp, n, lo, hi)
+            np.testing.assert_allclose(res.tau, tp + np.clip(0.0, s_lo, s_hi) * n, atol=1e-6)
+        else:
+            np.testing.assert_allclose(res.tau, tp, atol=1e-8)  # rate dropped: plain minimum norm
+
+
+# ------------------------------------------------------------------ preload
+@PROPERTY
+@given(motions(), st.floats(0.1, 2.0))
+def test_preload_keeps_every_motor_away_from_zero_at_least_cost(m, margin):
+    Ga, b, _, _, tp, n = truth(*m)
+    res = make_distribution("preload", ROBOT, margin=margin)(*m)
+    pre = np.abs(n) >= 0.1
+    sigma = np.sign(n)
+    s_min = np.max(((margin - sigma * tp) / np.abs(n))[pre]) if pre.any() else -np.inf
+    s_lo, s_hi = box_interval(tp, n, -LIMIT, LIMIT)
+    if max(s_min, s_lo) > s_hi:
+        assert res.status == "relaxed"
+        return
+    assert res.status == "optimal"
+    assert eq_error(Ga, b, res.tau) < 1e-9
+    assert np.all((sigma * res.tau)[pre] >= margin - 1e-9)
+    np.testing.assert_allclose(res.tau, tp + np.clip(0.0, max(s_min, s_lo), s_hi) * n, atol=1e-6)
+    assert res.internal >= -1e-9  # tension
+
+
+def test_preload_beyond_the_limits_is_relaxed():
+    theta, dtheta, ddtheta = (
+        x[0] for x in ROBOT.joint_trajectory([[0.22, 0.26]], [[0.3, -0.1]], [[2.0, 3.0]])
+    )
+    res = make_distribution("preload", ROBOT, margin=30.0)(theta, dtheta, ddtheta)
+    assert res.status == "relaxed"
+    np.testing.assert_allclose(res.tau, S["pinv"](theta, dtheta, ddtheta).tau, atol=1e-8)
+
+
+# ------------------------------------------------------------------ minmax
+@PROPERTY
+@given(motions())
+def test_minmax_is_the_smallest_peak_on_the_line(m):
+    Ga, b, _, _, tp, n = truth(*m)
+    res = WIDE["minmax"](*m)
+    peak = np.abs(res.tau).max()
+    span = 3.0 * np.abs(tp).max() + 1.0  # |s| beyond this only raises the peak
+    grid = np.linspace(-span, span, 600001)  # brute-force scan
+    scan = np.abs(tp[None] + grid[:, None] * n[None]).max(axis=1).min()
+    assert scan - (grid[1] - grid[0]) <= peak <= scan + 1e-12
+    assert peak <= np.abs(S["pinv"](*m).tau).max() + 1e-12
+    # the paper's torque is not an exact feed-forward; its projection on the line is
+    paper = S["paper"](*m).tau
+    assert peak <= np.abs(tp + n * (n @ paper)).max() + 1e-12
+    assert eq_error(Ga, b, res.tau) < 1e-12
+
+
+def test_minmax_on_line_hand_case():
+    """tp = (1, -3, 0), n = (1, 1, 1)/sqrt 3: max(|1+u|, |3-u|, |u|), u = s/sqrt 3, least at u = 1."""
+    n = np.ones(3) / np.sqrt(3.0)
+    s = minmax_on_line(np.array([1.0, -3.0, 0.0]), n, -np.inf, np.inf)
+    np.testing.assert_allclose(s, np.sqrt(3.0), rtol=1e-14)
+    assert minmax_on_line(np.array([1.0, -3.0, 0.0]), n, -1.0, 0.5) == 0.5  # clamped
+
+
+def test_minmax_raw_paper_torque_can_have_the_lower_peak():
+    """The paper's eq 32 drops the passive rows: here its peak is lower than the exact minimum
+    peak (so minmax <= paper holds only against exact torques; ~1/3 of random motions)."""
+    jt = ROBOT.joint_trajectory([[0.2, 0.25]], [[0.0, 0.5]], [[-10.0, 0.0]])
+    m = (jt.theta[0], jt.dtheta[0], jt.ddtheta[0])
+    free = make_distribution("minmax", ROBOT, friction=gpm.board.Friction.none())(*m)
+    paper = make_distribution("paper", ROBOT, friction=gpm.board.Friction.none())(*m)
+    assert np.abs(paper.tau).max() < np.abs(free.tau).max()
+
+
+# ------------------------------------------------------------------ records and bad input
+def test_result_feasibility_check():
+    ok = DistributionResult(
+        np.array([1.0, 0, 0]), 0.0, np.zeros(3), "optimal", 0.0, 0.0, -np.ones(3), np.ones(3)
+    )
+    assert ok.feasible() and ok.check() is ok
+    out = ok._replace(tau=np.array([1.5, 0, 0]))
+    assert not out.feasible()
+    with pytest.raises(gpm.InfeasibleError):
+        out.check()
+    assert not ok._replace(residual=1e-3).feasible()
+
+
+def test_bad_input_is_named():
+    with pytest.raises(gpm.InputError, match="unknown distribution strategy 'lsq'"):
+        make_distribution("lsq", ROBOT)
+    with pytest.raises(gpm.InputError, match="limit"):
+        make_distribution("qp", ROBOT, limit=-1.0)
+    with pytest.raises(gpm.InputError, match="does not model a failed motor"):
+        make_distribution("pinv", ROBOT, failure=MotorFailure(0, 0.0))
+    with pytest.raises(gpm.InputError, match="motor must be 0, 1 or 2"):
+        make_distribution("qp", ROBOT, failure=MotorFailure(3, 0.0))
+    with pytest.raises(gpm.InputError, match="weights"):
+        make_distribution("qp", ROBOT, weights=(1.0, -1.0, 1.0))
+    with pytest.raises(gpm.InputError, match="margin"):
+        make_distribution("preload", ROBOT, margin=-1.0)
+    with pytest.raises(gpm.InputError, match="rate_limit"):
+        make_distribution("qp", ROBOT, rate_limit=0.0)
+    theta = cf.ik(P0, np.array([0.2165, 0.25]))
+    with pytest.raises(gpm.InputError, match="NaN"):
+        S["qp"](theta, np.full(6, np.nan), np.zeros(6))
+    with pytest.raises(gpm.InputError, match="shape"):
+        S["qp"](theta[:3], np.zeros(6), np.zeros(6))
+    stretched = np.array([0.3, 0.0, 0.0, 0.3, 0.0, 0.0])  # chain 1 straight: singular
+    with pytest.raises(gpm.SingularityError):
+        S["qp"](stretched, np.zeros(6), np.zeros(6))
+
+
+def test_friction_default_is_table2():
+    assert S["qp"].feedforward.friction_model == TABLE2
+    np.testing.assert_allclose(S["qp"].limit, LIMIT, rtol=1e-15)
