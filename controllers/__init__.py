@@ -4,7 +4,10 @@
   with gains :class:`PDGains` in board units;
 - distribution strategies (:data:`STRATEGIES`, :func:`make_distribution`): paper (eq 32), pinv,
   qp, preload, minmax, all sharing the exact feed-forward of :mod:`controllers.feedforward`;
-- :func:`compare_distributions` and the figures of :mod:`controllers.plots`.
+- :func:`compare_distributions` and the figures of :mod:`controllers.plots`;
+- the paper's experiments (:mod:`controllers.experiments`: :func:`track`,
+  :func:`reproduce_tracking`, :func:`distribute`, :func:`motor_failures`, the nominal model
+  :data:`NOMINAL`) and :func:`reproduce` (:mod:`controllers.reproduce`), the CLI's entry points.
 """
 
 from controllers.compare import Comparison, StrategyStats, compare_distributions, rmse, tracking_error
@@ -16,16 +19,34 @@ from controllers.distribution import (
     MotorFailure,
     make_distribution,
 )
+from controllers.experiments import (
+    CONTROLLERS,
+    EXPERIMENTS,
+    PAPER_RMSE_MM,
+    TrackingRun,
+    distribute,
+    motor_failures,
+    reproduce_tracking,
+    track,
+    tracking_table,
+)
 from controllers.explicit import MinMaxDistribution, PaperDistribution, PinvDistribution
 from controllers.feedforward import FeedForward, FeedForwardEquation
+from controllers.nominal import NOMINAL, PERFECT, NominalModel
 from controllers.pd import PAPER_GAINS, PD, AugmentedPD, PDGains
-from controllers.plots import plot_torques, plot_tracking_errors
+from controllers.plots import plot_torque_panels, plot_torques, plot_tracking_errors, write_figures
 from controllers.qp import PreloadDistribution, QPDistribution
 from controllers.reference import JointReference
+from controllers.reproduce import Reproduction, reproduce
 
 __all__ = [
+    "CONTROLLERS",
+    "EXPERIMENTS",
+    "NOMINAL",
     "PAPER_GAINS",
+    "PAPER_RMSE_MM",
     "PD",
+    "PERFECT",
     "STATUSES",
     "STRATEGIES",
     "AugmentedPD",
@@ -37,16 +58,27 @@ __all__ = [
     "JointReference",
     "MinMaxDistribution",
     "MotorFailure",
+    "NominalModel",
     "PDGains",
     "PaperDistribution",
     "PinvDistribution",
     "PreloadDistribution",
     "QPDistribution",
+    "Reproduction",
     "StrategyStats",
+    "TrackingRun",
     "compare_distributions",
+    "distribute",
     "make_distribution",
+    "motor_failures",
+    "plot_torque_panels",
     "plot_torques",
     "plot_tracking_errors",
+    "reproduce",
+    "reproduce_tracking",
     "rmse",
+    "track",
     "tracking_error",
+    "tracking_table",
+    "write_figures",
 ]

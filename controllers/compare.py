@@ -57,6 +57,23 @@ class StrategyStats:
     statuses: dict[str, int] = field(default_factory=dict)
     rmse: float = math.nan
 
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready figures (floats, lists, str); ``rmse_mm`` is None when not simulated."""
+        return {
+            "strategy": self.name,
+            "rms_torque_nm": [float(x) for x in self.rms],
+            "peak_torque_nm": [float(x) for x in self.peak],
+            "max_residual_nm": float(self.max_residual),
+            "energy_n2m2s": float(self.energy),
+            "limit_violations": int(self.violations),
+            "internal_rms_nm": float(self.internal_rms),
+            "internal_max_nm": float(self.internal_max),
+            "solve_time_median_us": float(self.solve_time_median * 1e6),
+            "solve_time_max_us": float(self.solve_time_max * 1e6),
+            "statuses": {k: int(v) for k, v in sorted(self.statuses.items())},
+            "rmse_mm": float(self.rmse * 1e3) if math.isfinite(self.rmse) else None,
+        }
+
 
 class Comparison(NamedTuple):
     """Result of :func:`compare_distributions`.
@@ -67,6 +84,7 @@ class Comparison(NamedTuple):
         stats: Figures per strategy.
         simulations: Closed-loop runs per strategy (``gpm.SimulationResult``); empty if not run.
         limit: Motor torque limits (3,) [N m].
+        trajectory: Name of the reference (a preset name, or "custom").
     """
 
     t: np.ndarray
@@ -74,6 +92,20 @@ class Comparison(NamedTuple):
     stats: dict[str, StrategyStats]
     simulations: dict[str, Any]
     limit: np.ndarray
+    trajectory: str = "custom"
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready: {"trajectory", "limit_nm", "samples", "strategies": [StrategyStats.as_dict()]}.
+
+        Each strategy holds at least "strategy", "rms_torque_nm" [3], "peak_torque_nm" [3] and
+        "max_residual_nm" (the issue's keys of ``gpm reproduce --json``'s "distribution" list).
+        """
+        return {
+            "trajectory": self.trajectory,
+            "limit_nm": [float(x) for x in self.limit],
+            "samples": len(self.t),
+            "strategies": [s.as_dict() for s in self.stats.values()],
+        }
 
     def table(self) -> str:
         """The figures as a plain-text table (torques in N m, times in microseconds, RMSE in mm)."""
@@ -158,6 +190,7 @@ def compare_distributions(
     gains: PDGains = PAPER_GAINS,
     lead: float = 0.0,
     seed: int = 0,
+    trajectory_name: str = "custom",
 ) -> Comparison:
     """Compare strategies along ``trajectory`` (module docstring).
 
@@ -175,6 +208,7 @@ def compare_distributions(
         gains: PD gains of the closed loop.
         lead: Feed-forward lead of :class:`AugmentedPD` [s] in the closed loop.
         seed: Seed of the simulations.
+        trajectory_name: Name of the trajectory, kept in the result.
 
     Returns:
         :class:`Comparison`.
@@ -222,4 +256,4 @@ def compare_distributions(
             sims[name] = sim
             stats[name] = replace(stats[name], rmse=rmse(sim, trajectory))
     limits = next(iter(dists.values())).limit if dists else np.full(3, math.nan)
-    return Comparison(ref.t, torques, stats, sims, limits)
+    return Comparison(ref.t, torques, stats, sims, limits, trajectory_name)

@@ -115,10 +115,13 @@ def _limit(limit: npt.ArrayLike | None, board: Board) -> np.ndarray:
 
 def active_set(tau: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float = 1e-8) -> np.ndarray:
     """-1 where tau is at its lower bound (also a pinned one, lower = upper), +1 at its upper, else 0."""
-    out = np.zeros(3, dtype=np.int8)
-    for i, (x, lo, hi) in enumerate(zip(tau.tolist(), lower.tolist(), upper.tolist(), strict=True)):
-        out[i] = -1 if x <= lo + tol else (1 if x >= hi - tol else 0)
-    return out
+    return np.array(
+        [
+            -1 if x <= lo + tol else (1 if x >= hi - tol else 0)
+            for x, lo, hi in zip(tau.tolist(), lower.tolist(), upper.tolist(), strict=True)
+        ],
+        dtype=np.int8,
+    )
 
 
 def least_squares_within(
@@ -148,6 +151,12 @@ def least_squares_within(
             if cost < best_cost:
                 best, best_cost = np.clip(x, lower, upper), cost
     return best
+
+
+def _frozen(x: np.ndarray) -> np.ndarray:
+    x = x.copy()
+    x.flags.writeable = False
+    return x
 
 
 class Distribution:
@@ -195,6 +204,12 @@ class Distribution:
             raise InputError(f"weights={weights!r} must be 3 positive values or a 3x3 SPD matrix")
         self.W = W
         self.singular_tol = float(singular_tol)
+        # the hard bounds, built once (read-only: results share them)
+        lo, hi = -self.limit, self.limit.copy()
+        self._free_bounds = (_frozen(lo), _frozen(hi))
+        if failure is not None:
+            lo[failure.motor] = hi[failure.motor] = 0.0
+        self._failed_bounds = (_frozen(lo), _frozen(hi))
 
     def __call__(
         self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike, t: float = 0.0
@@ -210,13 +225,11 @@ class Distribution:
         """Forget the previous sample (warm start, rate limit) before a new run."""
 
     def hard_bounds(self, t: float) -> tuple[np.ndarray, np.ndarray, int | None]:
-        """Motor limits, with a failed motor's torque pinned to 0 after its failure time."""
-        lower, upper = -self.limit, self.limit.copy()
+        """Motor limits, with a failed motor's torque pinned to 0 after its failure time (read-only)."""
         f = self.failure
         if f is not None and t >= f.time:
-            lower[f.motor] = upper[f.motor] = 0.0
-            return lower, upper, f.motor
-        return lower, upper, None
+            return (*self._failed_bounds, f.motor)
+        return (*self._free_bounds, None)
 
     def fallback(
         self, eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray, status: str, t0: float
@@ -234,14 +247,15 @@ class Distribution:
         status: str,
         t0: float,
     ) -> DistributionResult:
-        residual = eq.residual(tau)
+        x1, x2, x3 = tau.tolist()
+        n1, n2, n3 = eq.n.tolist()
         return DistributionResult(
             tau,
-            residual,
+            eq.residual(tau),
             active_set(tau, lower, upper),
             status,
             time.perf_counter() - t0,
-            float(eq.n @ tau),
+            n1 * x1 + n2 * x2 + n3 * x3,
             lower,
             upper,
         )

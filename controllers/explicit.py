@@ -34,7 +34,7 @@ class PaperDistribution(Distribution):
     def solve(self, eq: FeedForwardEquation, t: float) -> DistributionResult:
         t0 = time.perf_counter()
         tau = eq.D[:3] + eq.friction
-        return self.result(eq, tau, -self.limit, self.limit, APPROXIMATE, t0)
+        return self.result(eq, tau, *self._free_bounds, APPROXIMATE, t0)
 
 
 class PinvDistribution(Distribution):
@@ -47,7 +47,7 @@ class PinvDistribution(Distribution):
 
     def solve(self, eq: FeedForwardEquation, t: float) -> DistributionResult:
         t0 = time.perf_counter()
-        return self.result(eq, eq.particular(), -self.limit, self.limit, OPTIMAL, t0)
+        return self.result(eq, eq.particular(), *self._free_bounds, OPTIMAL, t0)
 
 
 def minmax_on_line(tp: np.ndarray, n: np.ndarray, s_lo: float, s_hi: float) -> float:

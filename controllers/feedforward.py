@@ -119,13 +119,19 @@ class FeedForward:
         self.friction_model = TABLE2 if friction is None else friction
         self.model = robot.model
         self.data = robot.model.createData()
-        self._T = np.ascontiguousarray(robot.T)
-        self._Tt = np.ascontiguousarray(robot.T.T)
+        T = robot.T
+        self._T = np.ascontiguousarray(T)
+        self._Tt = np.ascontiguousarray(T.T)
+        # q = T theta: q[ia_i] = ta_i, q[ib_i] = tb_i - ta_i; tau = T^T tau_q (gpm.robot)
+        ia = [int(np.flatnonzero((T[:, i] == 1) & (T[:, 3 + i] == 0))[0]) for i in range(3)]
+        ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
+        self._idx = (*ia, *ib)
         self._l = float(robot.params.length)
         k = self.board.k
         self._fd = np.asarray(self.friction_model.d) / k  # [N m]
         self._fs = np.asarray(self.friction_model.fs) / k  # [N m]
         self._fv = np.asarray(self.friction_model.fv) / k  # [N m s/rad]
+        self._fric = (*self._fd.tolist(), *self._fs.tolist(), *self._fv.tolist())
 
     def inverse_dynamics(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
         """D = M ddtheta + C dtheta (6,) [N m] by RNEA in Pinocchio coordinates, tau = T^T tau_q."""
@@ -136,44 +142,65 @@ class FeedForward:
         """f_a of eq 33 (3,) [N m] at active velocities dtheta_a [rad/s]: (d + sign fs + fv v) / k."""
         return self._fd + np.sign(dtheta_a) * self._fs + self._fv * dtheta_a
 
+    def to_pinocchio(self, theta: np.ndarray) -> np.ndarray:
+        """Angles, rates or accelerations (..., 6) in Pinocchio coordinates, x T^T (gpm.robot)."""
+        return np.ascontiguousarray(np.asarray(theta) @ self._Tt)
+
     def equation(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> FeedForwardEquation:
-        """Equation (FF) at a desired sample (each (6,) [rad], [rad/s], [rad/s^2]); unchecked.
+        """Equation (FF) at a desired sample (each (6,) [rad], [rad/s], [rad/s^2]); unchecked."""
+        T = self._T
+        return self.equation_pin(theta, dtheta, T @ theta, T @ dtheta, T @ ddtheta)
+
+    def equation_pin(
+        self, theta: np.ndarray, dtheta: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray
+    ) -> FeedForwardEquation:
+        """Equation (FF) of a sample also given in Pinocchio coordinates q, v, a = T (theta,
+        dtheta, ddtheta) (:meth:`to_pinocchio`, once for a whole reference); unchecked.
 
         Scalar arithmetic on the 3 chains (the hot path of a 2 ms control step): G_a rows
         e(tb_i) / (l s_i), G_p rows -e(ta_i) / (l s_i), s_i = sin(tb_i - ta_i) (gpm.kinematics).
         """
-        D = self.inverse_dynamics(theta, dtheta, ddtheta)
-        fa = self.friction(dtheta[:3])
+        i0, i1, i2, j0, j1, j2 = self._idx
+        tq = pin.rnea(self.model, self.data, q, v, a).tolist()
+        p1, p2, p3 = tq[j0], tq[j1], tq[j2]  # tau = T^T tau_q
+        d1, d2, d3 = tq[i0] - p1, tq[i1] - p2, tq[i2] - p3
+        fd1, fd2, fd3, fs1, fs2, fs3, fv1, fv2, fv3 = self._fric
         ta1, ta2, ta3, tb1, tb2, tb3 = theta.tolist()
-        d1, d2, d3, p1, p2, p3 = D.tolist()
-        f1, f2, f3 = fa.tolist()
+        v1, v2, v3 = dtheta.tolist()[:3]
+        # eq 33: d + sign(v) fs + fv v, sign(0) = 0
+        f1 = fd1 + (fs1 if v1 > 0.0 else (-fs1 if v1 < 0.0 else 0.0)) + fv1 * v1
+        f2 = fd2 + (fs2 if v2 > 0.0 else (-fs2 if v2 < 0.0 else 0.0)) + fv2 * v2
+        f3 = fd3 + (fs3 if v3 > 0.0 else (-fs3 if v3 < 0.0 else 0.0)) + fv3 * v3
         l = self._l
-        s1, s2, s3 = math.sin(tb1 - ta1), math.sin(tb2 - ta2), math.sin(tb3 - ta3)
+        sin, cos = math.sin, math.cos
+        s1, s2, s3 = sin(tb1 - ta1), sin(tb2 - ta2), sin(tb3 - ta3)
         i1, i2, i3 = 1.0 / (l * s1), 1.0 / (l * s2), 1.0 / (l * s3)
-        cb1, cb2, cb3 = math.cos(tb1), math.cos(tb2), math.cos(tb3)
-        sb1, sb2, sb3 = math.sin(tb1), math.sin(tb2), math.sin(tb3)
+        cb1, cb2, cb3 = cos(tb1), cos(tb2), cos(tb3)
+        sb1, sb2, sb3 = sin(tb1), sin(tb2), sin(tb3)
         # G^T D + G_a^T f_a = G_a^T (D_a + f_a) + G_p^T D_p
         w1, w2, w3 = (d1 + f1) * i1, (d2 + f2) * i2, (d3 + f3) * i3
         q1, q2, q3 = p1 * i1, p2 * i2, p3 * i3
-        bx = cb1 * w1 + cb2 * w2 + cb3 * w3 - (math.cos(ta1) * q1 + math.cos(ta2) * q2 + math.cos(ta3) * q3)
-        by = sb1 * w1 + sb2 * w2 + sb3 * w3 - (math.sin(ta1) * q1 + math.sin(ta2) * q2 + math.sin(ta3) * q3)
+        bx = cb1 * w1 + cb2 * w2 + cb3 * w3 - (cos(ta1) * q1 + cos(ta2) * q2 + cos(ta3) * q3)
+        by = sb1 * w1 + sb2 * w2 + sb3 * w3 - (sin(ta1) * q1 + sin(ta2) * q2 + sin(ta3) * q3)
         # n_i ~ s_i c_i, c_i = sin(tb_k - tb_j), (i, j, k) cyclic; oriented for tension, sum c_i < 0
-        c1, c2, c3 = math.sin(tb3 - tb2), math.sin(tb1 - tb3), math.sin(tb2 - tb1)
+        c1, c2, c3 = sin(tb3 - tb2), sin(tb1 - tb3), sin(tb2 - tb1)
         n1, n2, n3 = s1 * c1, s2 * c2, s3 * c3
         scale = (-1.0 if c1 + c2 + c3 > 0.0 else 1.0) / math.sqrt(n1 * n1 + n2 * n2 + n3 * n3)
         g1x, g1y, g2x, g2y, g3x, g3y = cb1 * i1, sb1 * i1, cb2 * i2, sb2 * i2, cb3 * i3, sb3 * i3
         # tau_p = G_a (G_a^T G_a)^-1 b, explicit 2x2 inverse (G_a has rank 2 off singularities)
-        a, c, d = (
-            g1x * g1x + g2x * g2x + g3x * g3x,
-            g1x * g1y + g2x * g2y + g3x * g3y,
-            g1y * g1y + g2y * g2y + g3y * g3y,
+        a11 = g1x * g1x + g2x * g2x + g3x * g3x
+        a12 = g1x * g1y + g2x * g2y + g3x * g3y
+        a22 = g1y * g1y + g2y * g2y + g3y * g3y
+        det = a11 * a22 - a12 * a12
+        x, y = (a22 * bx - a12 * by) / det, (a11 * by - a12 * bx) / det
+        return FeedForwardEquation(
+            np.array(((g1x, g1y), (g2x, g2y), (g3x, g3y))),
+            np.array((bx, by)),
+            np.array((n1 * scale, n2 * scale, n3 * scale)),
+            np.array((d1, d2, d3, p1, p2, p3)),
+            np.array((f1, f2, f3)),
+            np.array((g1x * x + g1y * y, g2x * x + g2y * y, g3x * x + g3y * y)),
         )
-        det = a * d - c * c
-        x, y = (d * bx - c * by) / det, (a * by - c * bx) / det
-        Ga = np.array([[g1x, g1y], [g2x, g2y], [g3x, g3y]])
-        n = np.array([n1 * scale, n2 * scale, n3 * scale])
-        tp = np.array([g1x * x + g1y * y, g2x * x + g2y * y, g3x * x + g3y * y])
-        return FeedForwardEquation(Ga, np.array([bx, by]), n, D, fa, tp)
 
     def __call__(
         self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike

@@ -102,36 +102,49 @@ class PD:
         self.derivative = derivative
         self.reference = JointReference(trajectory, robot, self.board.period)
         self._kp, self._kd = float(gains.kp), float(gains.kd)
-        self._ref_a = np.ascontiguousarray(self.reference.theta[:, :3])
-        self._vref_a = np.ascontiguousarray(self.reference.dtheta[:, :3]) * self.board.period  # [rad/period]
+        self._ref_rows = self.reference.theta[:, :3].tolist()  # [rad]
+        self._vref_rows = (self.reference.dtheta[:, :3] * self.board.period).tolist()  # [rad/period]
+        self._period = float(self.board.period)
+        self._difference = derivative == "difference"
         self.reset()
 
     def reset(self) -> None:
         """Forget the previous sample (called by the simulator before a run)."""
         self._t_prev: float | None = None
-        self._e_prev = np.zeros(3)
-        self._th_prev = np.zeros(3)
+        self._e_prev = (0.0, 0.0, 0.0)
+        self._th_prev = (0.0, 0.0, 0.0)
 
-    def feedback(self, t: float, theta_a: np.ndarray, k: int) -> np.ndarray:
-        """Kp e + Kd de [counts] (eqs 29-30) at time t [s], measured theta_a (3,) [rad], row k."""
-        th = np.asarray(theta_a, dtype=float)
-        e = self._ref_a[k] - th
+    def _feedback(self, t: float, theta_a: npt.ArrayLike, k: int) -> tuple[float, float, float]:
+        """Kp e + Kd de [counts] (eqs 29-30) as three floats; scalar arithmetic (hot path)."""
+        y1, y2, y3 = theta_a.tolist() if isinstance(theta_a, np.ndarray) else (float(x) for x in theta_a)
+        r1, r2, r3 = self._ref_rows[k]
+        e1, e2, e3 = r1 - y1, r2 - y2, r3 - y3  # eq 30
         t_prev = self._t_prev
         if t_prev is None:
-            diff = np.zeros(3)
+            de1 = de2 = de3 = 0.0
         else:
-            scale = self.board.period / (t - t_prev) if t > t_prev else 1.0
-            diff = (e - self._e_prev if self.derivative == "difference" else th - self._th_prev) * scale
-        de = diff if self.derivative == "difference" else self._vref_a[k] - diff
-        self._t_prev, self._e_prev, self._th_prev = t, e, th
-        return self._kp * e + self._kd * de
+            scale = self._period / (t - t_prev) if t > t_prev else 1.0
+            if self._difference:  # de = e_k - e_{k-1} [rad/period]
+                p1, p2, p3 = self._e_prev
+                de1, de2, de3 = (e1 - p1) * scale, (e2 - p2) * scale, (e3 - p3) * scale
+            else:  # de = dta_hat period - (ta_k - ta_{k-1})
+                h1, h2, h3 = self._th_prev
+                w1, w2, w3 = self._vref_rows[k]
+                de1, de2, de3 = w1 - (y1 - h1) * scale, w2 - (y2 - h2) * scale, w3 - (y3 - h3) * scale
+        self._t_prev, self._e_prev, self._th_prev = t, (e1, e2, e3), (y1, y2, y3)
+        kp, kd = self._kp, self._kd
+        return kp * e1 + kd * de1, kp * e2 + kd * de2, kp * e3 + kd * de3  # eq 29
+
+    def feedback(self, t: float, theta_a: npt.ArrayLike, k: int) -> np.ndarray:
+        """Kp e + Kd de [counts] (eqs 29-30) at time t [s], measured theta_a (3,) [rad], row k."""
+        return np.array(self._feedback(t, theta_a, k))
 
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         """Motor commands (3,) [counts] at t [s] from the measured active angles (3,) [rad]."""
-        u = self.feedback(t, theta_a, self.reference.index(t))
-        if not math.isfinite(u.sum()):
-            raise InputError(f"non-finite command {u} at t={t} s from theta_a={theta_a!r}")
-        return u
+        u1, u2, u3 = self._feedback(t, theta_a, self.reference.index(t))
+        if not math.isfinite(u1 + u2 + u3):
+            raise InputError(f"non-finite command {(u1, u2, u3)} at t={t} s from theta_a={theta_a!r}")
+        return np.array((u1, u2, u3))
 
 
 class AugmentedPD(PD):
@@ -143,7 +156,10 @@ class AugmentedPD(PD):
     :class:`Distribution` built on the same board), k D_i + f_i is replaced by k tau_i, tau the
     strategy's sharing of the exact feed-forward FF (which includes f_a). The feed-forward is
     computed at every step from the desired sample (not tabulated). The last strategy result is
-    kept in ``last`` and the count of each status in ``statuses``.
+    kept in ``last`` and the count of each status in ``statuses``. A strategy with a failed motor
+    (:class:`controllers.distribution.MotorFailure`) shares the feed-forward among the two other
+    motors, and the failed motor's whole command (feedback included) is zero from its failure
+    time: it gives no torque.
 
     Zero-order hold. The command of t_k is held over [t_k, t_k + T): an exact feed-forward of
     the motion at t_k then acts, on average, half a period late, and without feedback the error
@@ -199,6 +215,9 @@ class AugmentedPD(PD):
         self.distribution = distribution
         self.feedforward = FeedForward(robot, self.board, self.friction) if distribution is None else ff
         self._k = float(self.board.k)
+        self._failure = None if distribution is None else distribution.failure
+        ref = self.ff_reference
+        self._ff_pin = tuple(self.feedforward.to_pinocchio(x) for x in (ref.theta, ref.dtheta, ref.ddtheta))
         self.last: DistributionResult | None = None
         self.statuses: dict[str, int] = {}
 
@@ -212,18 +231,25 @@ class AugmentedPD(PD):
     def feedforward_torque(self, t: float, k: int) -> np.ndarray:
         """The feed-forward [N m] (3,) of row k (time t_k + lead): eq 32 + eq 33 / k, or the strategy's."""
         ref = self.ff_reference
-        th, dth, ddth = ref.theta[k], ref.dtheta[k], ref.ddtheta[k]
+        th, dth = ref.theta[k], ref.dtheta[k]
         if self.distribution is None:
-            D = self.feedforward.inverse_dynamics(th, dth, ddth)
+            D = self.feedforward.inverse_dynamics(th, dth, ref.ddtheta[k])
             return D[:3] + self.feedforward.friction(dth[:3])
-        res = self.distribution.solve(self.feedforward.equation(th, dth, ddth), t)
+        q, v, a = self._ff_pin
+        res = self.distribution.solve(self.feedforward.equation_pin(th, dth, q[k], v[k], a[k]), t)
         self.last = res
         self.statuses[res.status] = self.statuses.get(res.status, 0) + 1
         return res.tau
 
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         k = self.reference.index(t)
-        u = self.feedback(t, theta_a, k) + self._k * self.feedforward_torque(t, k)
-        if not math.isfinite(u.sum()):
+        u1, u2, u3 = self._feedback(t, theta_a, k)
+        f1, f2, f3 = self.feedforward_torque(t, k).tolist()
+        kk = self._k
+        u = np.array((u1 + kk * f1, u2 + kk * f2, u3 + kk * f3))  # eq 31
+        if not math.isfinite(u1 + u2 + u3 + f1 + f2 + f3):
             raise InputError(f"non-finite command {u} at t={t} s from theta_a={theta_a!r}")
+        failure = self._failure
+        if failure is not None and t >= failure.time:
+            u[failure.motor] = 0.0  # a failed motor gives no torque: feedback included
         return u

@@ -6,7 +6,7 @@ object-oriented API with the Agg canvas: no pyplot, no global backend state.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,27 +24,31 @@ def _figure(rows: int, height: float) -> Any:
     return fig
 
 
-def plot_torques(comparison: Comparison, path: str | Path, title: str | None = None) -> Path:
-    """One panel per strategy: the three motors' open-loop torques [N m] against time [s].
+def plot_torque_panels(
+    t: np.ndarray,
+    torques: Mapping[str, np.ndarray],
+    path: str | Path,
+    limit: float | None = None,
+    notes: Mapping[str, str] | None = None,
+    title: str | None = None,
+) -> Path:
+    """One panel per label: three motor torques (N, 3) [N m] against time t (N,) [s].
 
-    The motor limits are drawn dashed when they are within twice the largest torque.
-    Returns the path written.
+    The motor limit [N m] is drawn dashed when it is within twice the largest torque; ``notes``
+    are appended to the panels' titles. Returns the path written.
     """
-    names = list(comparison.torques)
+    names = list(torques)
     fig = _figure(max(1, len(names)), 2.0)
     axes = fig.subplots(max(1, len(names)), 1, sharex=True, squeeze=False)[:, 0]
-    peak = max((float(np.abs(x).max()) for x in comparison.torques.values()), default=1.0)
+    peak = max((float(np.abs(x).max()) for x in torques.values()), default=1.0)
     for ax, name in zip(axes, names, strict=False):
-        tau = comparison.torques[name]
+        tau = torques[name]
         for i in range(3):
-            ax.plot(comparison.t, tau[:, i], lw=1.0, label=f"motor {i + 1}")
-        lim = float(np.min(comparison.limit))
-        if lim <= 2.0 * peak:
+            ax.plot(t[: len(tau)], tau[:, i], lw=1.0, label=f"motor {i + 1}")
+        if limit is not None and limit <= 2.0 * peak:
             for sign in (-1.0, 1.0):
-                ax.axhline(sign * lim, color="0.5", ls="--", lw=0.8)
-        rmse = comparison.stats[name].rmse
-        extra = f", RMSE {rmse * 1e3:.4f} mm" if np.isfinite(rmse) else ""
-        ax.set_title(f"{name}{extra}", fontsize=9)
+                ax.axhline(sign * limit, color="0.5", ls="--", lw=0.8)
+        ax.set_title(f"{name}{(notes or {}).get(name, '')}", fontsize=9)
         ax.set_ylabel("torque [N m]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, ncol=3, loc="upper right")
@@ -54,6 +58,19 @@ def plot_torques(comparison: Comparison, path: str | Path, title: str | None = N
     out = Path(path)
     fig.savefig(out, dpi=120)
     return out
+
+
+def plot_torques(comparison: Comparison, path: str | Path, title: str | None = None) -> Path:
+    """One panel per strategy: the three motors' open-loop torques [N m] against time [s].
+
+    The motor limits are drawn dashed when they are within twice the largest torque.
+    Returns the path written.
+    """
+    notes = {
+        name: f", RMSE {s.rmse * 1e3:.4f} mm" for name, s in comparison.stats.items() if np.isfinite(s.rmse)
+    }
+    limit = float(np.min(comparison.limit))
+    return plot_torque_panels(comparison.t, comparison.torques, path, limit, notes, title)
 
 
 def plot_tracking_errors(
@@ -88,3 +105,40 @@ def plot_tracking_errors(
     out = Path(path)
     fig.savefig(out, dpi=120)
     return out
+
+
+def write_figures(
+    runs: Sequence[Any], out_dir: str | Path, comparisons: Sequence[Comparison] = ()
+) -> list[Path]:
+    """PNG figures of tracking runs and distribution comparisons into ``out_dir`` (created).
+
+    Per trajectory of ``runs`` (records with ``preset``, ``controller``, ``result`` and
+    ``reference``, e.g. :class:`controllers.experiments.TrackingRun`): ``tracking-<preset>.png``,
+    the X and Y errors of every controller against time (the paper's Figs. 5-8), and
+    ``torques-<preset>.png``, the motor torques applied in each run. Per comparison:
+    ``distribution-<trajectory>.png`` (:func:`plot_torques`).
+
+    Returns:
+        The paths written, in that order.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    groups: dict[str, list[Any]] = {}
+    for r in runs:
+        groups.setdefault(r.preset, []).append(r)
+    paths = []
+    for name, group in groups.items():
+        label = {r.controller: r.result for r in group}
+        ref = group[0].reference
+        title = f"{name}: tracking error (desired - actual)"
+        paths.append(plot_tracking_errors(label, ref, out / f"tracking-{name}.png", title))
+        torques = {r.controller: np.asarray(r.result.tau) for r in group}
+        notes = {r.controller: f", RMSE {r.rmse_mm:.4f} mm" for r in group}
+        limit = float(group[0].result.plant.torque_limit)
+        t = np.asarray(group[0].result.t)
+        path = out / f"torques-{name}.png"
+        paths.append(plot_torque_panels(t, torques, path, limit, notes, f"{name}: motor torques"))
+    for c in comparisons:
+        title = f"{c.trajectory}: open-loop feed-forward per distribution strategy"
+        paths.append(plot_torques(c, out / f"distribution-{c.trajectory}.png", title))
+    return paths

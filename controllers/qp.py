@@ -79,6 +79,8 @@ class QPDistribution(Distribution):
             if not np.all(np.isfinite(rate) & (rate > 0)):
                 raise InputError(f"rate_limit={rate_limit!r} N m/s must be finite and > 0")
             self.rate_limit = rate
+        if not (math.isfinite(eps_abs) and eps_abs > 0):
+            raise InputError(f"eps_abs={eps_abs!r} must be finite and > 0")
         self.eps_abs = float(eps_abs)
         self.max_iter = int(max_iter)
         self._H = 2.0 * self.W
@@ -99,6 +101,7 @@ class QPDistribution(Distribution):
     def reset(self) -> None:
         """Cold start at the next sample; forget the previous torque of the rate limit."""
         self._ready = False
+        self._boxes: tuple[np.ndarray, np.ndarray] | None = None
         self._tau_prev: np.ndarray | None = None
         self._t_prev = -math.inf
 
@@ -112,20 +115,46 @@ class QPDistribution(Distribution):
         return np.maximum(lower, self._tau_prev - step), np.minimum(upper, self._tau_prev + step)
 
     def qp_solve(self, eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray) -> np.ndarray | None:
-        """Solve (QP) with these bounds (a nonempty range on the line); None if not converged."""
+        """Solve (QP) with these bounds (a nonempty range on the line); None if not converged.
+
+        Warm start: ``update`` + ``solve`` from the previous solution; the boxes are passed only
+        when they changed (the motor limits are one pair of arrays, :meth:`hard_bounds`).
+        """
         At = self._At
         At[:, :] = eq.Ga.T
         qp = self.qp
-        if self._ready:
-            qp.update(A=At, b=eq.b, l_box=lower, u_box=upper)
-        else:
+        if not self._ready:
             qp.init(self._H, self._g, At, eq.b, None, None, None, lower, upper)
-            self._ready = True
+            self._ready, self._boxes = True, (lower, upper)
+        elif self._boxes is not None and lower is self._boxes[0] and upper is self._boxes[1]:
+            qp.update(A=At, b=eq.b)
+        else:
+            qp.update(A=At, b=eq.b, l_box=lower, u_box=upper)
+            self._boxes = (lower, upper)
         qp.solve()
         if qp.results.info.status != _SOLVED:
             self._ready = False  # the next sample starts cold rather than from a bad iterate
             return None
-        return qp.results.x.clip(lower, upper)
+        return self.polish(eq, qp.results.x, lower, upper)
+
+    @staticmethod
+    def polish(eq: FeedForwardEquation, x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        """The solver's x put exactly on the solution line, at its active bound if it has one.
+
+        proxsuite meets the equality and the bounds to its tolerance (~1e-11). With the active
+        set it identified (motors within 1e-7 N m of a bound), the optimum is the point of the
+        line tau_p + s n where the best-conditioned active motor (largest |n_i|) is exactly at
+        its bound; with none active, s = n . x. (Active-set polishing, as in OSQP.)
+        """
+        tp, n = eq.tau_p.tolist(), eq.n.tolist()
+        xs, lo, hi = x.tolist(), lower.tolist(), upper.tolist()
+        s = n[0] * xs[0] + n[1] * xs[1] + n[2] * xs[2]
+        best = 1e-6
+        for i in range(3):
+            bound = lo[i] if xs[i] - lo[i] < 1e-7 else (hi[i] if hi[i] - xs[i] < 1e-7 else None)
+            if bound is not None and abs(n[i]) > best:
+                s, best = (bound - tp[i]) / n[i], abs(n[i])
+        return np.array((tp[0] + s * n[0], tp[1] + s * n[1], tp[2] + s * n[2])).clip(lower, upper)
 
     def line_solution(self, eq: FeedForwardEquation, s_lo: float, s_hi: float) -> np.ndarray:
         """(QP) exactly on the line: s = -n^T W tau_p / n^T W n clamped to [s_lo, s_hi]."""
@@ -133,6 +162,18 @@ class QPDistribution(Distribution):
         Wn = self.W @ eq.n
         s = min(max(-float(tp @ Wn) / float(eq.n @ Wn), s_lo), s_hi)
         return tp + s * eq.n
+
+    @staticmethod
+    def _feasible(eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray) -> bool:
+        """Some solution of FF within the bounds: tau_p itself (the usual case, 3 comparisons),
+        else a nonempty range of the internal force (:meth:`FeedForwardEquation.interval`)."""
+        x1, x2, x3 = eq.tau_p.tolist()
+        l1, l2, l3 = lower.tolist()
+        u1, u2, u3 = upper.tolist()
+        if l1 <= x1 <= u1 and l2 <= x2 <= u2 and l3 <= x3 <= u3:
+            return True
+        s_lo, s_hi = eq.interval(lower, upper)
+        return s_lo <= s_hi
 
     def solve(self, eq: FeedForwardEquation, t: float) -> DistributionResult:
         t0 = time.perf_counter()
@@ -142,18 +183,16 @@ class QPDistribution(Distribution):
             return self._remember(res, t)
         status = OPTIMAL
         soft = self.soft_bounds(eq, t, lower, upper, failed)
-        s_lo, s_hi = eq.interval(*soft) if soft is not None else (math.inf, -math.inf)
-        if soft is not None and s_lo <= s_hi:
+        if soft is not None and self._feasible(eq, *soft):
             lower, upper = soft
         else:
             if soft is not None:
                 status = RELAXED
-            s_lo, s_hi = eq.interval(lower, upper)
-            if s_lo > s_hi:
+            if not self._feasible(eq, lower, upper):
                 return self._remember(self.fallback(eq, lower, upper, INFEASIBLE, t0), t)
         tau = self.qp_solve(eq, lower, upper)
         if tau is None:
-            tau, status = self.line_solution(eq, s_lo, s_hi), NOT_CONVERGED
+            tau, status = self.line_solution(eq, *eq.interval(lower, upper)), NOT_CONVERGED
         return self._remember(self.result(eq, tau, lower, upper, status, t0), t)
 
     def _remember(self, res: DistributionResult, t: float) -> DistributionResult:

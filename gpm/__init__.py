@@ -4,6 +4,7 @@ A Pinocchio model of the three serial chains closed by loop constraints, with it
 and dynamics in the coordinates of Zhang et al. (2007), see ``SPEC.md``.
 """
 
+from gpm.board import TABLE2, Board, Friction
 from gpm.errors import (
     GpmError,
     IdentificationError,
@@ -15,14 +16,22 @@ from gpm.errors import (
 )
 from gpm.kinematics import ForwardKinematics, JointTrajectory, Singularity
 from gpm.params import GPM2002, LinkParams, RobotParams
+from gpm.plant import PlantParams
 from gpm.robot import Robot
+from gpm.simulation import Controller, SimulationResult, simulate
+from gpm.trajectories import PRESETS, Trajectory, circle, line, preset
 from gpm.urdf import write_urdf
 
 __version__ = "0.1.0"
 
 __all__ = [
     "GPM2002",
+    "PRESETS",
+    "TABLE2",
+    "Board",
+    "Controller",
     "ForwardKinematics",
+    "Friction",
     "GpmError",
     "IdentificationError",
     "InfeasibleError",
@@ -30,10 +39,17 @@ __all__ = [
     "JointTrajectory",
     "LinkParams",
     "ParameterError",
+    "PlantParams",
     "Robot",
     "RobotParams",
+    "SimulationResult",
     "Singularity",
     "SingularityError",
+    "Trajectory",
     "WorkspaceError",
+    "circle",
+    "line",
+    "preset",
+    "simulate",
     "write_urdf",
 ]

@@ -140,8 +140,20 @@ class Robot:
         return theta if batched else theta[0]
 
     def forward_kinematics(self, theta_a: npt.ArrayLike) -> kin.ForwardKinematics:
-        """End-effector and passive angles from the three active angles [rad]."""
-        return kin.forward_kinematics(self.params, as_array(theta_a, (3,), "theta_a"), self.modes)
+        """End-effector and passive angles from the three active angles [rad].
+
+        Args:
+            theta_a: Active angles (3,), or a batch (N, 3) [rad] (e.g. a run's encoder log).
+
+        Returns:
+            The record, with fields (2,), (6,), float, tuple for one sample, or (N, 2), (N, 6),
+            (N,), (N, 2) for a batch.
+        """
+        if np.ndim(theta_a) == 2:
+            ta, _ = as_points(theta_a, 3, "theta_a")
+        else:
+            ta = as_array(theta_a, (3,), "theta_a")
+        return kin.forward_kinematics(self.params, ta, self.modes)
 
     def end_effector(self, theta: npt.ArrayLike) -> np.ndarray:
         """Tip of chain 1, O (2,) [m], computed by Pinocchio's frame kinematics."""

@@ -11,25 +11,42 @@ computed and recorded but never applied (the run ends at t_N).
 
 The controller is any callable ``controller(t, theta_a) -> u`` (:class:`Controller`): gpm never
 imports the ``controllers`` package.
+
+Cost: the default semi-implicit Euler plant makes one ``constraintDynamics`` call (3-4 us) per
+0.5 ms step plus about 1.5 us of Python; the 6.85 s circle runs 55 to 70 times faster than real
+time with a cheap PD controller (one core, idle machine); "rk4" makes four calls per step (6x).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import numpy.typing as npt
-import pinocchio as pin
 
 from gpm._validate import as_array
-from gpm.errors import InputError, ParameterError
-from gpm.plant import PlantParams
+from gpm.errors import InputError, SingularityError
+from gpm.plant import Integrator, PlantParams, check_friction_stiffness
 from gpm.robot import Robot
 
 if TYPE_CHECKING:
     from gpm.trajectories import Trajectory
+
+
+_ARRAYS = (
+    "t",
+    "theta",
+    "dtheta",
+    "p",
+    "theta_a_measured",
+    "command",
+    "tau",
+    "friction",
+    "constraint_residual",
+)
 
 
 class Controller(Protocol):
@@ -74,9 +91,8 @@ class SimulationResult:
     plant: PlantParams
 
     def __post_init__(self) -> None:
-        for name in ("t", "theta", "dtheta", "p", "theta_a_measured", "command", "tau", "friction"):
+        for name in _ARRAYS:
             getattr(self, name).flags.writeable = False
-        self.constraint_residual.flags.writeable = False
 
     @property
     def duration(self) -> float:
@@ -106,6 +122,46 @@ class SimulationResult:
         e = self.tracking_error(reference)[keep]
         return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
 
+    def summary(self) -> dict[str, float]:
+        """Headline figures: duration [s], samples, max |H| [m], max |tau| [N m], the fraction of
+        saturated commands, and the largest encoder error |measured - true| [rad]."""
+        lim = self.plant.command_limit
+        return {
+            "duration": self.duration,
+            "samples": float(len(self.t)),
+            "max_constraint_residual": self.max_constraint_residual,
+            "max_abs_tau": float(np.max(np.abs(self.tau))),
+            "saturated_fraction": float(np.mean(np.abs(self.command) > lim)),
+            "max_encoder_error": float(np.max(np.abs(self.theta_a_measured - self.theta[:, :3]))),
+        }
+
+    def as_dict(self) -> dict:
+        """JSON-ready record: every array as nested lists of floats, :meth:`summary`, and the plant
+        parameters (an infinite command limit, i.e. none, becomes None)."""
+        out: dict = {name: getattr(self, name).tolist() for name in _ARRAYS}
+        out["summary"] = self.summary()
+        out["plant"] = _jsonable(dataclasses.asdict(self.plant))
+        return out
+
+    def table(self, reference: Trajectory | None = None) -> str:
+        """The summary for humans, plus the eq 34 RMSE [mm] against ``reference`` if given."""
+        s = self.summary()
+        rows = [
+            (
+                "simulated time",
+                f"{s['duration']:.3f} s ({int(s['samples'])} samples at {self.plant.period * 1e3:g} ms)",
+            ),
+            ("plant", f"{self.plant.integrator}, dt {self.plant.dt * 1e3:g} ms"),
+            ("max |H| (loop closure)", f"{s['max_constraint_residual']:.3g} m"),
+            ("max |tau|", f"{s['max_abs_tau']:.4g} N m (limit {self.plant.torque_limit:.4g} N m)"),
+            ("saturated commands", f"{100 * s['saturated_fraction']:.2f} %"),
+            ("max encoder error", f"{s['max_encoder_error']:.3g} rad"),
+        ]
+        if reference is not None:
+            rows.append(("RMSE (eq 34)", f"{self.rmse(reference) * 1e3:.4f} mm"))
+        width = max(len(name) for name, _ in rows)
+        return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+
 
 def simulate(
     robot: Robot,
@@ -129,14 +185,17 @@ def simulate(
         dtheta0: Initial velocities (6,) [rad/s], default rest; must satisfy |A dtheta| <= 1e-6
             m/s, then projected onto A dtheta = 0 in the metric of M.
         plant: Motors, friction, encoders, integrator (default :class:`PlantParams`).
-        seed: Seed of every random element (encoder noise).
+        seed: Seed (int >= 0) of every random element (encoder noise): same seed, same run.
 
     Returns:
         The record of the run.
 
     Raises:
-        InputError: bad duration, initial state, or a controller output that is not 3 finite values.
-        WorkspaceError: p0 out of reach.  SingularityError: initial pose at a chain singularity.
+        InputError: bad robot, controller, plant, duration, seed or initial state, or a
+            controller output that is not 3 finite values.
+        WorkspaceError: p0 out of reach.
+        SingularityError: initial pose at a chain singularity, or the run diverged (state no
+            longer finite: a singularity was reached, or the torques are too large for dt).
         ParameterError: the plant's friction is too stiff for its explicit step (see PlantParams).
     """
     plant = PlantParams() if plant is None else plant
@@ -152,15 +211,17 @@ def simulate(
         raise InputError(f"duration must be a number of seconds, got {duration!r}") from exc
     if not (math.isfinite(duration) and duration > 0.0):
         raise InputError(f"duration={duration!r} s must be finite and > 0")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed={seed!r} must be an integer >= 0 (runs are reproducible by default)")
     theta, dtheta = _initial_state(robot, theta0, p0, dtheta0)
-    _check_friction_stiffness(robot, plant, theta)
+    check_friction_stiffness(robot, plant, theta)
     n = max(1, math.ceil(duration / plant.period - 1e-9))
     rng = np.random.default_rng(seed)
     noise = rng.normal(0.0, plant.encoder_noise, (n + 1, 3)) if plant.encoder_noise > 0 else None
     if hasattr(controller, "reset") and callable(controller.reset):
         controller.reset()
-    run = _Run(robot, plant)
-    Q, V, Y, U, TAU, F = run.execute(controller, robot.T @ theta, robot.T @ dtheta, n, noise)
+    integ = Integrator(robot, plant)
+    Q, V, Y, U, TAU, F = _execute(robot, integ, controller, robot.T @ theta, robot.T @ dtheta, n, noise)
     th = Q @ robot.T_inv.T
     return SimulationResult(
         t=np.arange(n + 1) * plant.period,
@@ -211,31 +272,6 @@ def _initial_state(
     return theta, dtheta - Minv_At @ np.linalg.solve(A @ Minv_At, r)
 
 
-def _check_friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> None:
-    """Explicit friction is monotone (no chatter) only if dt lambda_max(S^1/2 K_q S^1/2) < 1.
-
-    K = M^-1 - M^-1 A^T (A M^-1 A^T)^-1 A M^-1 is the constrained inverse inertia (a = K tau on
-    the constraint manifold, eqs 15 and 20), K_q = T K T^T in Pinocchio coordinates, S the
-    diagonal of friction slopes on q (active angles, elbows' relative angles).
-    """
-    Minv = np.linalg.inv(robot.mass_matrix(theta))
-    A = robot.constraint_jacobian(theta)
-    Kq = robot.T @ (Minv - Minv @ A.T @ np.linalg.solve(A @ Minv @ A.T, A @ Minv)) @ robot.T.T
-    slopes = plant.friction_slopes()
-    s = np.zeros(6)
-    for i in range(3):  # q[ia] = ta_i, q[ib] = tb_i - ta_i (gpm.robot)
-        s[int(np.flatnonzero((robot.T[:, i] == 1) & (robot.T[:, 3 + i] == 0))[0])] = slopes[i]
-        s[int(np.flatnonzero(robot.T[:, 3 + i] == 1)[0])] = slopes[3 + i]
-    r = np.sqrt(s)
-    stiffness = plant.dt * float(np.max(np.linalg.eigvalsh(r[:, None] * Kq * r[None, :])))
-    if stiffness >= 1.0:
-        raise ParameterError(
-            f"friction too stiff for the explicit plant step: dt * lambda_max = {stiffness:.3g} >= 1 "
-            f"(dt={plant.dt} s, steepest slope {slopes.max():.4g} N m s/rad); raise "
-            f"coulomb_velocity={plant.coulomb_velocity} rad/s or lower dt"
-        )
-
-
 def _tips(robot: Robot, theta: np.ndarray) -> np.ndarray:
     """Chain ends A_i + l e(ta_i) + l e(tb_i) (N, 3, 2) [m] (eq 4)."""
     l = robot.params.length
@@ -250,8 +286,23 @@ def _closure(robot: Robot, theta: np.ndarray) -> np.ndarray:
     return np.concatenate([o[:, 0] - o[:, 1], o[:, 0] - o[:, 2]], axis=1)
 
 
+def _jsonable(x: object) -> object:
+    """Tuples to lists, non-finite floats to None, recursively (for :meth:`SimulationResult.as_dict`)."""
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (tuple, list)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
 def _command(u: npt.ArrayLike, t: float) -> tuple[float, float, float]:
     """The controller's output as three finite floats [counts], or :class:`InputError`."""
+    if type(u) is np.ndarray and u.shape == (3,) and u.dtype == np.float64:  # fast path
+        u0, u1, u2 = u.tolist()
+        if math.isfinite(u0 + u1 + u2):  # inf - inf is nan: any non-finite entry fails
+            return u0, u1, u2
     try:
         u0, u1, u2 = u  # type: ignore[misc]
         u0, u1, u2 = float(u0), float(u1), float(u2)
@@ -262,138 +313,65 @@ def _command(u: npt.ArrayLike, t: float) -> tuple[float, float, float]:
     return u0, u1, u2
 
 
-# ---------------------------------------------------------------------------- the plant
-class _Run:
-    """Pinocchio buffers of one run: its own data, and copies of the loop closures that carry
-    the Baumgarte gains (the robot's own models stay untouched)."""
+def _diverged(t: float, theta: np.ndarray, dtheta: np.ndarray, plant: PlantParams) -> SingularityError:
+    """The error raised when the integrated state stops being finite (theta, dtheta: the last
+    finite state [rad, rad/s])."""
+    sines = np.abs(np.sin(theta[3:] - theta[:3]))
+    return SingularityError(
+        f"the simulation diverged before t={t:.6g} s (state not finite); at t={t - plant.period:.6g} s "
+        f"max |dtheta|={np.max(np.abs(dtheta)):.3g} rad/s and min |sin(tb_i - ta_i)|={sines.min():.3g} "
+        f"(chain {int(np.argmin(sines)) + 1}): the motion reached a singularity, or torques up to "
+        f"{plant.torque_limit:.4g} N m are too large for dt={plant.dt} s"
+    )
 
-    def __init__(self, robot: Robot, plant: PlantParams) -> None:
-        self.model = robot.model
-        self.data = robot.model.createData()
-        kp, kd = plant.baumgarte_gains
-        self.cmodels = pin.StdVec_RigidConstraintModel()
-        self.cdatas = pin.StdVec_RigidConstraintData()
-        for cm in robot.constraint_models:
-            c = pin.RigidConstraintModel(cm)
-            c.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(kp, kd))
-            self.cmodels.append(c)
-        for c in self.cmodels:
-            self.cdatas.append(c.createData())
-        pin.initConstraintDynamics(self.model, self.data, self.cmodels, self.cdatas)
-        self.prox = robot.prox_settings
-        # q = T theta: active angle i is q[ia[i]], elbow i's relative angle q[ib[i]]; a torque
-        # tau_a on ta_i (tb_i free) is tau_q[ia[i]] = tau_a, tau_q[ib[i]] = 0 (tau = T^T tau_q).
-        T = robot.T
-        self.ia = [int(np.flatnonzero((T[:, i] == 1) & (T[:, 3 + i] == 0))[0]) for i in range(3)]
-        self.ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
-        self.plant = plant
-        b = plant.board
-        f = plant.friction
-        self.d = [x / b.k for x in f.d]  # [N m]
-        self.fs = [x / b.k for x in f.fs]  # [N m]
-        self.fv = [x / b.k for x in f.fv]  # [N m s/rad]
-        self.cp = list(plant.passive_viscous)
-        vc = plant.coulomb_velocity
-        self._hot = (  # everything the Euler loop reads, bound once
-            pin.constraintDynamics, self.model, self.data, self.cmodels, self.cdatas, self.prox,
-            np.full(6, plant.dt), np.empty(6), plant.substeps, vc, 1.0 / vc, *self.ia, *self.ib,
-            *self.d, *self.fs, *self.fv, *self.cp, max(self.cp) > 0,
-        )  # fmt: skip
 
-    def accel(self, q: np.ndarray, v: np.ndarray, tm: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """a (6,) [rad/s^2] under motor torques tm (3,) [N m] and friction at v (generic path)."""
-        plant = self.plant
-        va = v[self.ia]
-        tau[self.ia] = tm - plant.friction_torque(va)
-        tau[self.ib] = -np.asarray(self.cp) * v[self.ib]
-        return pin.constraintDynamics(self.model, self.data, q, v, tau, self.cmodels, self.cdatas, self.prox)
+# ---------------------------------------------------------------------------- the loop
+def _execute(
+    robot: Robot,
+    integ: Integrator,
+    controller: Controller,
+    q: np.ndarray,
+    v: np.ndarray,
+    n: int,
+    noise: np.ndarray | None,
+) -> tuple[np.ndarray, ...]:
+    """Run n control periods from (q, v); returns the records Q, V, Y, U, TAU, F.
 
-    def execute(
-        self, controller: Controller, q: np.ndarray, v: np.ndarray, n: int, noise: np.ndarray | None
-    ) -> tuple[np.ndarray, ...]:
-        """Run n control periods from (q, v), in place; returns the records Q, V, Y, U, TAU, F.
-
-        Per control instant: read the encoders, call the controller, saturate, then advance the
-        plant by one period under the held torques. Records are Python lists until the end.
-        """
-        plant = self.plant
-        Qs, Vs, Ys, Us, Ts, Fs = [], [], [], [], [], []
-        i0, i1, i2 = self.ia
-        res = plant.encoder_resolution
-        inv_res = 1.0 / res if res > 0 else 0.0
-        nz = noise.tolist() if noise is not None else None
-        lim, k = plant.command_limit, plant.board.k
-        period = plant.period
-        step = self._advance_euler if plant.integrator == "euler" else self._advance_rk4
-        tau = np.zeros(6)
-        for j in range(n + 1):
-            t = j * period
-            ql = q.tolist()
-            Qs.append(ql)
-            Vs.append(v.tolist())
-            y0, y1, y2 = ql[i0], ql[i1], ql[i2]  # q[ia] = ta (absolute encoders, eq 30's ta)
-            if nz is not None:
-                y0, y1, y2 = y0 + nz[j][0], y1 + nz[j][1], y2 + nz[j][2]
-            if res > 0:  # mid-tread quantizer (round half to even, as np.rint)
-                y0, y1, y2 = round(y0 * inv_res) * res, round(y1 * inv_res) * res, round(y2 * inv_res) * res
-            Ys.append((y0, y1, y2))
-            u = _command(controller(t, np.array((y0, y1, y2))), t)
-            Us.append(u)
-            tm = (min(lim, max(-lim, u[0])) / k, min(lim, max(-lim, u[1])) / k, min(lim, max(-lim, u[2])) / k)
-            Ts.append(tm)
-            if j == n:
-                Fs.append(plant.friction_torque(v[self.ia]))
-                break
-            Fs.append(step(q, v, tm, tau))
-        return tuple(np.array(x, dtype=float) for x in (Qs, Vs, Ys, Us, Ts, Fs))
-
-    def _advance_euler(self, q: np.ndarray, v: np.ndarray, tm: tuple, tau: np.ndarray) -> tuple:
-        """One control period of semi-implicit Euler, in place: v += dt a(q, v); q += dt v.
-
-        Friction (eq 23, regularized) is evaluated on scalars at every step; returns the friction
-        [N m] at the start of the period. Hot loop: no allocation but the solver's output.
-        """
-        (cd, model, data, cms, cds, prox, dtv, tmp, nsub, vc, ivc, i0, i1, i2, j0, j1, j2, d0, d1, d2,
-         s0, s1, s2, w0, w1, w2, c0, c1, c2, damped) = self._hot  # fmt: skip
-        copysign = math.copysign
-        b0, b1, b2 = tm[0] - d0, tm[1] - d1, tm[2] - d2
-        first = None
-        for _ in range(nsub):
-            vl = v.tolist()
-            x0, x1, x2 = vl[i0], vl[i1], vl[i2]
-            # eq 23 / k with sign() regularized to clip(x / v_c, -1, 1)
-            f0 = s0 * (x0 * ivc if -vc < x0 < vc else copysign(1.0, x0)) + w0 * x0
-            f1 = s1 * (x1 * ivc if -vc < x1 < vc else copysign(1.0, x1)) + w1 * x1
-            f2 = s2 * (x2 * ivc if -vc < x2 < vc else copysign(1.0, x2)) + w2 * x2
-            tau[i0] = b0 - f0
-            tau[i1] = b1 - f1
-            tau[i2] = b2 - f2
-            if damped:
-                tau[j0] = -c0 * vl[j0]
-                tau[j1] = -c1 * vl[j1]
-                tau[j2] = -c2 * vl[j2]
-            if first is None:
-                first = (d0 + f0, d1 + f1, d2 + f2)
-            a = cd(model, data, q, v, tau, cms, cds, prox)
-            a *= dtv  # (array operands: half the cost of a Python-float scalar)
-            v += a
-            np.multiply(v, dtv, out=tmp)
-            q += tmp
-        return first
-
-    def _advance_rk4(self, q: np.ndarray, v: np.ndarray, tm: tuple, tau: np.ndarray) -> np.ndarray:
-        """One control period of classical RK4 on (q, v), in place; friction at the start [N m]."""
-        dt = self.plant.dt
-        tm = np.asarray(tm)
-        first = self.plant.friction_torque(v[self.ia])
-        for _ in range(self.plant.substeps):
-            a1 = self.accel(q, v, tm, tau)
-            v2 = v + 0.5 * dt * a1
-            a2 = self.accel(q + 0.5 * dt * v, v2, tm, tau)
-            v3 = v + 0.5 * dt * a2
-            a3 = self.accel(q + 0.5 * dt * v2, v3, tm, tau)
-            v4 = v + dt * a3
-            a4 = self.accel(q + dt * v3, v4, tm, tau)
-            q += (dt / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            v += (dt / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        return first
+    Per control instant: read the encoders, call the controller, saturate, then advance the
+    plant by one period under the held torques. Records are Python lists until the end.
+    """
+    q, v = np.array(q, dtype=float), np.array(v, dtype=float)  # contiguous copies (daxpy)
+    plant = integ.plant
+    Qs, Vs, Ys, Us, Ts, Fs = [], [], [], [], [], []
+    i0, i1, i2 = integ.ia
+    res = plant.encoder_resolution
+    nz = noise.tolist() if noise is not None else None
+    lim, k = plant.command_limit, plant.board.k  # tau = u / k: Board.to_torque, inlined
+    period = plant.period
+    step = integ.advance
+    tau = np.zeros(6)
+    isfinite = math.isfinite
+    for j in range(n + 1):
+        t = j * period
+        ql, vl = q.tolist(), v.tolist()
+        if not isfinite(sum(ql) + sum(vl)):
+            T_inv = robot.T_inv
+            raise _diverged(t, T_inv @ np.array(Qs[-1]), T_inv @ np.array(Vs[-1]), plant)
+        Qs.append(ql)
+        Vs.append(vl)
+        y0, y1, y2 = ql[i0], ql[i1], ql[i2]  # q[ia] = ta (absolute encoders, eq 30's ta)
+        if nz is not None:
+            y0, y1, y2 = y0 + nz[j][0], y1 + nz[j][1], y2 + nz[j][2]
+        if res > 0:  # mid-tread quantizer (round half to even, as np.rint)
+            y0, y1, y2 = round(y0 / res) * res, round(y1 / res) * res, round(y2 / res) * res
+        Ys.append((y0, y1, y2))
+        u = _command(controller(t, np.array((y0, y1, y2))), t)
+        Us.append(u)
+        tm = (min(lim, max(-lim, u[0])) / k, min(lim, max(-lim, u[1])) / k, min(lim, max(-lim, u[2])) / k)
+        Ts.append(tm)
+        if j == n:
+            Fs.append(plant.friction_torque(v[integ.ia]))
+            break
+        q, v, f = step(q, v, tm, tau)
+        Fs.append(f)
+    return tuple(np.array(x, dtype=float) for x in (Qs, Vs, Ys, Us, Ts, Fs))

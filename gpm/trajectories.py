@@ -19,6 +19,10 @@ does not state the number of laps of its circles; its Figs. 7 and 8 span 0-6000 
 ramps last 6.85 s and 2.89 s, our choice.
 
 After its end a trajectory holds its last point at rest (:meth:`Trajectory.sample`).
+
+The generators know no robot; a trajectory that leaves the workspace of a given robot is refused
+with :class:`gpm.WorkspaceError` by :func:`check_workspace`, which :meth:`Trajectory.joints`
+calls before computing the joint reference (so before any run).
 """
 
 from __future__ import annotations
@@ -72,8 +76,17 @@ class Trajectory(NamedTuple):
         """|dp| (N,) [m/s]."""
         return np.hypot(self.dp[:, 0], self.dp[:, 1])
 
-    def joints(self, robot: Robot) -> JointTrajectory:
-        """theta, dtheta, ddtheta (N, 6) through the robot's analytic kinematics (eqs 1-4)."""
+    def joints(self, robot: Robot, min_sine: float = 0.1) -> JointTrajectory:
+        """theta, dtheta, ddtheta (N, 6) through the robot's analytic kinematics (eqs 1-4).
+
+        The whole trajectory is first checked by :func:`check_workspace` (``min_sine``), so a
+        reference that leaves the workspace is refused before any joint motion, hence any
+        controller built on it, exists.
+
+        Raises:
+            WorkspaceError: a sample is out of reach or too near the workspace boundary.
+        """
+        check_workspace(robot, self, min_sine)
         return robot.joint_trajectory(self.p, self.dp, self.ddp)
 
     def sample(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -1,1 +1,36 @@
-"""Identification of the GPM2002 from logged encoder angles and motor commands (built on :mod:`gpm`)."""
+"""Identification of the GPM2002 from logged encoder angles and motor commands (built on :mod:`gpm`).
+
+Entry point: :func:`identify` (a simulated identification run, both methods, against the truth).
+Building blocks: :class:`RunLog` (the robot's log, CSV/NPZ), :func:`from_log` /
+:func:`from_simulation` (joint states for eq 24), :func:`identify_paper` (SPEC.md section 4,
+eqs 21-28), :func:`identify_full` (base inertial parameters through the loop closure, Pinocchio's
+joint-torque regressor), :func:`optimize_excitation` and :data:`EXCITATION` (Fourier excitation).
+"""
+
+from identification.excitation import EXCITATION, excitation_trajectory, optimize_excitation
+from identification.experiment import IdentificationReport, identify
+from identification.full import FullResult, identify_full
+from identification.inertial import BaseParameters, base_parameters
+from identification.lstsq import IdentificationWarning
+from identification.paper import PaperResult, identify_paper
+from identification.runlog import RunLog
+from identification.samples import Samples, from_log, from_simulation
+
+__all__ = [
+    "EXCITATION",
+    "BaseParameters",
+    "FullResult",
+    "IdentificationReport",
+    "IdentificationWarning",
+    "PaperResult",
+    "RunLog",
+    "Samples",
+    "base_parameters",
+    "excitation_trajectory",
+    "from_log",
+    "from_simulation",
+    "identify",
+    "identify_full",
+    "identify_paper",
+    "optimize_excitation",
+]

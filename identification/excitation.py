@@ -32,8 +32,9 @@ from gpm.trajectories import Trajectory
 from identification import inertial
 from identification.full import full_regressor
 from identification.lstsq import scaled_condition
-from identification.paper import DEFAULT_VELOCITY_THRESHOLD, paper_regressor
+from identification.paper import paper_regressor
 from identification.samples import Samples
+from identification.stacking import DEFAULT_VELOCITY_THRESHOLD
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,11 +142,10 @@ def check_path(
     except GpmError:
         return PathCheck(0.0, np.inf, speed, acc, False)
     sines = float(np.min(np.abs(kin.chain_sines(theta))))
-    ta, tb = theta[:, :3], theta[:, 3:]
-    E = np.stack([np.cos(tb), np.sin(tb)], axis=-1)  # (N, 3, 2)
-    with np.errstate(divide="ignore"):
-        Ga = E / (robot.params.length * np.sin(tb - ta))[..., None]
-    cond = float(np.max(np.linalg.cond(Ga))) if sines > 0 else np.inf
+    if sines > 0:  # active block G_a of the velocity map: dta = G_a dp
+        cond = float(np.max(np.linalg.cond(kin.velocity_map(robot.params, theta, 0.0)[:, :3])))
+    else:
+        cond = np.inf
     ok = (
         sines >= limits.min_chain_sine
         and cond <= limits.max_cond_active
@@ -301,3 +301,45 @@ def optimize_excitation(
     chk = check_path(robot, p, dp, ddp, limits)
     cond = condition_number(robot, Trajectory(t, p, dp, ddp), method, base=base)
     return Excitation(fp, cond, cond_start, chk, count, time.perf_counter() - start)
+
+
+EXCITATION = FourierPath(
+    centre=np.array([0.3520717903102522, 0.20728720767352188]),
+    a=np.array(
+        [
+            [0.02239973454390521, -0.03775300939995547],
+            [-0.00496391141606085, -0.0002761376876346],
+            [0.00101500066616645, 0.00611570264598023],
+            [-0.00387922842757071, 0.00498954420932099],
+        ]
+    ),
+    b=np.array(
+        [
+            [-0.09462867110144282, -0.10518086721341899],
+            [0.00773799431086171, 0.00720520835639986],
+            [0.00090187537581545, -0.00052741885967294],
+            [0.00347248846722856, 0.00506917522030475],
+        ]
+    ),
+    period=2.5,
+)
+"""The optimized excitation of the GPM2002, cached.
+
+Obtained by ``optimize_excitation(Robot())`` with its defaults (4 harmonics, period 2.5 s,
+method "full", 200 samples per period, 12 random starts, Nelder-Mead with 1500 evaluations,
+seed 0; pin 4.1.0, numpy 2, 4.3 s): condition number 12.3 of the full regressor over one period
+(best random start 31.7; the paper's circle at 0.2 m/s: 121), 6.5 for the paper's ten parameters
+(circle: 10.0). Margins: |sin(tb_i - ta_i)| >= 0.548, cond(G_a) <= 2.68, speed <= 0.40 m/s,
+acceleration <= 1.78 m/s^2 (:class:`ExcitationLimits`: 0.3, 5, 0.5 m/s, 10 m/s^2). It starts
+and ends each period at rest.
+"""
+
+
+def excitation_trajectory(duration: float = 10.0, period: float = 0.002) -> Trajectory:
+    """:data:`EXCITATION` sampled every ``period`` [s] over ``duration`` [s] (4 periods by default)."""
+    return EXCITATION.trajectory(duration, period)
+
+
+def condition_numbers(robot: Robot, path: Trajectory) -> dict[str, float]:
+    """Condition numbers {"paper": ..., "full": ...} of both methods' regressors along a path."""
+    return {m: condition_number(robot, path, m) for m in ("paper", "full")}

@@ -20,31 +20,30 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from gpm.errors import IdentificationError, InputError
+from gpm.errors import InputError
 from gpm.robot import Robot
-from identification import inertial, projection
+from identification import inertial, projection, stacking
 from identification.inertial import BaseParameters
-from identification.lstsq import COND_LIMIT, COND_WARN, solve
-from identification.paper import (
-    DEFAULT_VELOCITY_THRESHOLD,
-    FRICTION_NAMES,
-    _sample_weights,
-    friction_hints,
-    friction_regressor,
-)
+from identification.lstsq import COND_LIMIT, COND_WARN
+from identification.paper import FRICTION_NAMES, friction_hints, friction_regressor
 from identification.prediction import Prediction, friction_counts, make_prediction
 from identification.samples import Samples
+from identification.stacking import DEFAULT_VELOCITY_THRESHOLD
+
+
+def full_equations(robot: Robot, samples: Samples, base: BaseParameters) -> tuple[np.ndarray, np.ndarray]:
+    """Per-sample [B T^T Y_base, friction columns] (N, 2, r + 9) and B_a u (N, 2) [counts]."""
+    Yb = inertial.projected_regressor(robot, samples.theta, samples.dtheta, samples.ddtheta, base.base)
+    B = projection.motion_basis(robot, samples.theta)
+    Ba = B[:, :, :3]
+    W = np.concatenate([Yb, friction_regressor(Ba, samples.dtheta[:, :3])], axis=2)
+    return W, np.einsum("nij,nj->ni", Ba, samples.command)
 
 
 def full_regressor(robot: Robot, samples: Samples, base: BaseParameters) -> tuple[np.ndarray, np.ndarray]:
-    """Stacked [B T^T Y_base, friction columns] (2N, r + 9) and B_a u (2N,) [counts]."""
-    Yb = inertial.projected_regressor(robot, samples.theta, samples.dtheta, samples.ddtheta, base.base)
-    B = projection.motion_basis(robot.params, samples.theta, robot.singular_tol)
-    Ba = B[:, :, :3]
-    W = np.concatenate([Yb, friction_regressor(Ba, samples.dtheta[:, :3])], axis=2)
-    y = np.einsum("nij,nj->ni", Ba, samples.command)
-    n = len(samples)
-    return W.reshape(2 * n, -1), y.reshape(2 * n)
+    """Stacked :func:`full_equations` (2N, r + 9) and (2N,) over all samples (no selection)."""
+    W, y = full_equations(robot, samples, base)
+    return W.reshape(-1, W.shape[2]), y.reshape(-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,7 +116,7 @@ class FullResult:
             inertial.joint_regressor(robot, samples.theta, samples.dtheta, samples.ddtheta),
             pi_eq,
         )
-        B = projection.motion_basis(robot.params, samples.theta, robot.singular_tol)
+        B = projection.motion_basis(robot, samples.theta)
         f = friction_counts(self.fv, self.d_plus_fs, self.d_minus_fs, samples.dtheta[:, :3])
         return make_prediction(samples.t, B, kD, f)
 
@@ -150,6 +149,7 @@ def identify_full(
     *,
     base: BaseParameters | None = None,
     velocity_threshold: float = DEFAULT_VELOCITY_THRESHOLD,
+    parallel_cutoff: float | None = None,
     weights: npt.ArrayLike | None = None,
     cond_limit: float = COND_LIMIT,
     cond_warn: float = COND_WARN,
@@ -161,6 +161,7 @@ def identify_full(
         samples: States and commands.
         base: Base-parameter reduction; computed by :func:`inertial.base_parameters` if None.
         velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s].
+        parallel_cutoff: Cut-off [Hz] of the parallel filter (:mod:`identification.stacking`), or None.
         weights: Optional positive weight per sample (N,), before the slow ones are dropped.
         cond_limit: Condition number above which the data count as not exciting (error).
         cond_warn: Condition number above which a warning is issued.
@@ -172,23 +173,12 @@ def identify_full(
     if not isinstance(samples, Samples):
         raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
     base = inertial.base_parameters(robot) if base is None else base
-    w = _sample_weights(weights, len(samples))
-    mask = np.all(np.abs(samples.dtheta[:, :3]) > velocity_threshold, axis=1)
-    used = samples.moving(velocity_threshold)
-    nx = len(base) + len(FRICTION_NAMES)
-    if len(used) < nx:
-        raise IdentificationError(
-            f"only {len(used)} of {len(samples)} samples have every |dta_i| > {velocity_threshold!r} rad/s: "
-            f"need at least {nx} for the {len(base)} base and {len(FRICTION_NAMES)} friction parameters"
-        )
-    W, y = full_regressor(robot, used, base)
-    if w is not None:
-        sw = np.repeat(np.sqrt(w[mask]), 2)
-        W, y = W * sw[:, None], y * sw
     names = [*base.combinations(), *FRICTION_NAMES]
-    fit = solve(
-        W, y, names, hints=friction_hints(used.dtheta[:, :3]), cond_limit=cond_limit, cond_warn=cond_warn
-    )
+    W, y = full_equations(robot, samples, base)
+    fit, W, mask = stacking.fit(
+        W, y, samples, names, friction_hints, velocity_threshold, parallel_cutoff, weights,
+        cond_limit, cond_warn,
+    )  # fmt: skip
     # k = argmin |W_b (x_b - k pi_b)|: linear in x_b, k = c^T x_b
     r = len(base)
     model_base = base.of(inertial.standard_parameters(robot))
@@ -196,4 +186,6 @@ def identify_full(
     c = W[:, :r].T @ g / (g @ g)
     k = float(c @ fit.x[:r])
     k_std = float(np.sqrt(c @ fit.cov[:r, :r] @ c))
-    return FullResult(base, fit.x, fit.std, fit.cov, fit.cond, fit.sigma, len(used), k, k_std, model_base)
+    return FullResult(
+        base, fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), k, k_std, model_base
+    )

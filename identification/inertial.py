@@ -90,7 +90,7 @@ def projected_regressor(
         Y = joint_regressor(robot, theta[s:e], dtheta[s:e], ddtheta[s:e])
         if columns is not None:
             Y = Y[:, :, columns]
-        B = projection.motion_basis(robot.params, theta[s:e], robot.singular_tol)
+        B = projection.motion_basis(robot, theta[s:e])
         out[s:e] = B @ Y
     return out
 

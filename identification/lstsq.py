@@ -58,7 +58,11 @@ class Fit(NamedTuple):
 
 def _combination(v: np.ndarray, names: Sequence[str]) -> str:
     order = np.argsort(-np.abs(v))
-    terms = [f"{v[k]:+.3f}*{names[k]}" for k in order if abs(v[k]) >= 0.05]
+    terms = [
+        f"{v[k]:+.3f}*{'(' + names[k] + ')' if ' ' in names[k] else names[k]}"
+        for k in order
+        if abs(v[k]) >= 0.05
+    ]
     return " ".join(terms)
 
 

@@ -22,28 +22,26 @@ import numpy as np
 import numpy.typing as npt
 
 from gpm.board import Board, Friction
-from gpm.errors import IdentificationError, InputError
+from gpm.errors import InputError
 from gpm.robot import Robot
-from identification import projection
-from identification.lstsq import COND_LIMIT, COND_WARN, solve
+from identification import projection, stacking
+from identification.lstsq import COND_LIMIT, COND_WARN
 from identification.prediction import Prediction, friction_counts, make_prediction
 from identification.samples import Samples
+from identification.stacking import DEFAULT_VELOCITY_THRESHOLD
 
 PAPER_NAMES = ("k", "fv1", "fv2", "fv3", "d1+fs1", "d1-fs1", "d2+fs2", "d2-fs2", "d3+fs3", "d3-fs3")
 """The ten unknowns of eq 26, in that order."""
 
 FRICTION_NAMES = PAPER_NAMES[1:]
 
-DEFAULT_VELOCITY_THRESHOLD = 0.02
-"""Samples with some |dta_i| at or below this are not used [rad/s] (eq 23's sign undefined)."""
-
 
 def left_factor(robot: Robot, theta: np.ndarray, rows: str) -> np.ndarray:
     """(N, r, 6) rows annihilating A^T: the paper's P (r = 6, eq 22) or the motor basis B (r = 2)."""
     if rows == "motor":
-        return projection.motion_basis(robot.params, theta, robot.singular_tol)
+        return projection.motion_basis(robot, theta)
     if rows == "paper":
-        return projection.projectors(robot.params, theta)
+        return projection.projectors(robot, theta)
     raise InputError(
         f"rows={rows!r} must be 'motor' (2 orthonormal rows) or 'paper' (the 6 rows of P, eq 22)"
     )
@@ -75,26 +73,23 @@ def friction_hints(dta: np.ndarray) -> dict[str, str]:
     return hints
 
 
-def paper_regressor(robot: Robot, samples: Samples, rows: str = "motor") -> tuple[np.ndarray, np.ndarray]:
-    """Stacked W (N r, 10) and t (N r,) of eqs 25-28, r rows per sample (module docstring)."""
+def paper_equations(robot: Robot, samples: Samples, rows: str = "motor") -> tuple[np.ndarray, np.ndarray]:
+    """Per-sample W (N, r, 10) and t (N, r) of eqs 25-28, r rows per sample (module docstring)."""
     P = left_factor(robot, samples.theta, rows)
-    D = projection.inverse_dynamics(robot.params, samples.theta, samples.dtheta, samples.ddtheta)
+    D = projection.inverse_dynamics(robot, samples.theta, samples.dtheta, samples.ddtheta)
     Pa = P[:, :, :3]
     n, r, _ = P.shape
     W = np.empty((n, r, 10))
     W[:, :, 0] = np.einsum("nij,nj->ni", P, D)
     W[:, :, 1:] = friction_regressor(Pa, samples.dtheta[:, :3])
     t = np.einsum("nij,nj->ni", Pa, samples.command)
-    return W.reshape(n * r, 10), t.reshape(n * r)
+    return W, t
 
 
-def _sample_weights(weights: npt.ArrayLike | None, n: int) -> np.ndarray | None:
-    if weights is None:
-        return None
-    w = np.asarray(weights, dtype=float)
-    if w.shape != (n,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
-        raise InputError(f"weights must be {n} finite positive values (one per sample), got shape {w.shape}")
-    return w
+def paper_regressor(robot: Robot, samples: Samples, rows: str = "motor") -> tuple[np.ndarray, np.ndarray]:
+    """Stacked W (N r, 10) and t (N r,) of eqs 25-28 over all samples (no selection, no filter)."""
+    W, t = paper_equations(robot, samples, rows)
+    return W.reshape(-1, 10), t.reshape(-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,8 +171,8 @@ class PaperResult:
 
     def predict(self, robot: Robot, samples: Samples) -> Prediction:
         """Commands of ``samples``' motion by eq 24 with these parameters (:mod:`.prediction`)."""
-        B = projection.motion_basis(robot.params, samples.theta, robot.singular_tol)
-        D = projection.inverse_dynamics(robot.params, samples.theta, samples.dtheta, samples.ddtheta)
+        B = projection.motion_basis(robot, samples.theta)
+        D = projection.inverse_dynamics(robot, samples.theta, samples.dtheta, samples.ddtheta)
         f = friction_counts(self.fv, self.d_plus_fs, self.d_minus_fs, samples.dtheta[:, :3])
         return make_prediction(samples.t, B, self.k * D, f)
 
@@ -210,6 +205,7 @@ def identify_paper(
     *,
     velocity_threshold: float = DEFAULT_VELOCITY_THRESHOLD,
     rows: str = "motor",
+    parallel_cutoff: float | None = None,
     weights: npt.ArrayLike | None = None,
     cond_limit: float = COND_LIMIT,
     cond_warn: float = COND_WARN,
@@ -221,36 +217,22 @@ def identify_paper(
         samples: States and commands (e.g. :func:`identification.samples.from_log`).
         velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s].
         rows: "motor" (2 orthonormal rows per sample, default) or "paper" (the 6 rows of P).
+        parallel_cutoff: Cut-off [Hz] of the parallel filter of both sides
+            (:mod:`identification.stacking`), None for none.
         weights: Optional positive weight per sample (N,), before the slow ones are dropped.
         cond_limit: Condition number above which the data count as not exciting (error).
         cond_warn: Condition number above which a warning is issued.
 
     Raises:
         IdentificationError: too few samples, or parameters not excited (named).
-        InputError: bad rows, weights or threshold.
+        InputError: bad rows, weights, threshold or cut-off.
         SingularityError: a sample at a singular pose.
     """
     if not isinstance(samples, Samples):
         raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
-    w = _sample_weights(weights, len(samples))
-    mask = np.all(np.abs(samples.dtheta[:, :3]) > velocity_threshold, axis=1)
-    used = samples.moving(velocity_threshold)
-    if len(used) < len(PAPER_NAMES):
-        raise IdentificationError(
-            f"only {len(used)} of {len(samples)} samples have every |dta_i| > {velocity_threshold!r} rad/s: "
-            f"need at least {len(PAPER_NAMES)} for the {len(PAPER_NAMES)} parameters of eq 26"
-        )
-    W, t = paper_regressor(robot, used, rows)
-    if w is not None:
-        r = W.shape[0] // max(len(used), 1)
-        sw = np.repeat(np.sqrt(w[mask]), r)
-        W, t = W * sw[:, None], t * sw
-    fit = solve(
-        W,
-        t,
-        PAPER_NAMES,
-        hints=friction_hints(used.dtheta[:, :3]),
-        cond_limit=cond_limit,
-        cond_warn=cond_warn,
-    )
-    return PaperResult(fit.x, fit.std, fit.cov, fit.cond, fit.sigma, len(used), rows)
+    W, t = paper_equations(robot, samples, rows)
+    fit, _, mask = stacking.fit(
+        W, t, samples, PAPER_NAMES, friction_hints, velocity_threshold, parallel_cutoff, weights,
+        cond_limit, cond_warn,
+    )  # fmt: skip
+    return PaperResult(fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), rows)

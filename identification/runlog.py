@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from gpm.errors import InputError
+from gpm.errors import IdentificationError, InputError
 
 CSV_HEADER = "t [s],theta_a1 [rad],theta_a2 [rad],theta_a3 [rad],u1 [counts],u2 [counts],u3 [counts]"
 
@@ -51,7 +51,8 @@ class RunLog:
             and held until t[n+1] (zero-order hold).
 
     Raises:
-        InputError: wrong shapes, lengths that differ, NaN or inf, time not strictly increasing.
+        InputError: wrong shapes, NaN or inf, time not strictly increasing.
+        IdentificationError: lengths that differ, fewer than :data:`MIN_LOG_SAMPLES` samples.
     """
 
     t: np.ndarray
@@ -63,12 +64,12 @@ class RunLog:
         theta_a = as_series(self.theta_a, "theta_a", 3)
         command = as_series(self.command, "command", 3)
         if not (t.shape[0] == theta_a.shape[0] == command.shape[0]):
-            raise InputError(
+            raise IdentificationError(
                 f"t, theta_a and command must have the same number of samples, got "
                 f"{t.shape[0]}, {theta_a.shape[0]} and {command.shape[0]}"
             )
         if t.shape[0] < MIN_LOG_SAMPLES:
-            raise InputError(f"a run log needs at least {MIN_LOG_SAMPLES} samples, got {t.shape[0]}")
+            raise IdentificationError(f"a run log needs at least {MIN_LOG_SAMPLES} samples, got {t.shape[0]}")
         dt = np.diff(t)
         if np.any(dt <= 0):
             n = int(np.argmax(dt <= 0))

@@ -3,7 +3,7 @@
 From a :class:`~identification.runlog.RunLog` (:func:`from_log`):
 
 1. the passive angles from the measured active ones by the forward kinematics (intersection of
-   the elbow circles, :func:`gpm.kinematics.forward_kinematics`, here batched);
+   the elbow circles, :meth:`gpm.Robot.forward_kinematics` on the whole batch);
 2. the six angles low-pass filtered by a zero-phase Butterworth filter (``scipy.signal.butter`` and
    ``sosfiltfilt``: the squared magnitude response, no phase lag), then differentiated twice by
    central differences. The filter is linear and time-invariant, so the velocity is also the filtered
@@ -26,8 +26,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import signal
 
-from gpm import kinematics as kin
-from gpm.errors import IdentificationError, InputError, SingularityError, WorkspaceError
+from gpm.errors import IdentificationError, InputError
 from gpm.robot import Robot
 from identification.runlog import RunLog, as_series
 
@@ -44,7 +43,8 @@ class Samples:
         command: Motor commands (N, 3) [counts] acting at those instants.
 
     Raises:
-        InputError: wrong shapes, different lengths, NaN or inf.
+        InputError: wrong shapes, NaN or inf.
+        IdentificationError: arrays of different lengths.
     """
 
     t: np.ndarray
@@ -59,7 +59,7 @@ class Samples:
         arrays = {name: as_series(getattr(self, name), name, w) for name, w in fields.items()}
         lengths = {"t": t.shape[0], **{name: a.shape[0] for name, a in arrays.items()}}
         if len(set(lengths.values())) != 1:
-            raise InputError(f"all arrays must have the same number of samples, got {lengths}")
+            raise IdentificationError(f"all arrays must have the same number of samples, got {lengths}")
         object.__setattr__(self, "t", t)
         for name, a in arrays.items():
             object.__setattr__(self, name, a)
@@ -81,72 +81,6 @@ class Samples:
         if not (np.isfinite(threshold) and threshold >= 0):
             raise InputError(f"velocity threshold={threshold!r} rad/s must be finite and >= 0")
         return self.select(np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1))
-
-
-def forward_kinematics_batch(robot: Robot, theta_a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """All six angles (N, 6) [rad] and the loop residual (N,) [m] from measured active angles (N, 3).
-
-    The batched form of :func:`gpm.kinematics.forward_kinematics`, same rules: O is an
-    intersection O = (B_i + B_j)/2 +/- sqrt(l^2 - h^2) n of the circles of radius l about two elbows
-    (eq 4) that bends chains i and j as their working modes say; of two such, the one nearer the
-    third chain's circle; of the pairs, the one whose distal links are farthest from parallel. The
-    residual is | |O - B_k| - l | for the third chain k.
-
-    Raises:
-        WorkspaceError: no pair of elbows gives a valid assembly at some sample.
-        SingularityError: all distal links are parallel at some sample.
-    """
-    params, modes = robot.params, robot.modes
-    l = params.length
-    base = np.asarray(params.base)
-    B = kin.elbows(params, theta_a)  # (N, 3, 2)
-    n = theta_a.shape[0]
-
-    def bends_as_mode(o: np.ndarray, c: int) -> np.ndarray:
-        a, r = B[:, c] - base[c], o - B[:, c]
-        bend = a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]  # l^2 sin(tb_c - ta_c)
-        return (np.sign(bend) == -modes[c]) | (np.abs(bend) < 1e-15)
-
-    best_q = np.full(n, -1.0)
-    best_o = np.zeros((n, 2))
-    best_r = np.zeros(n)
-    for i, j in kin.PAIRS:
-        k = 3 - i - j
-        chord = B[:, j] - B[:, i]
-        h = 0.5 * np.hypot(chord[:, 0], chord[:, 1])
-        valid = (h <= l) & (h >= 1e-12)
-        hs = np.where(valid, h, 1.0)
-        s = np.sqrt(np.maximum(l * l - hs * hs, 0.0))
-        normal = np.stack([-chord[:, 1], chord[:, 0]], axis=1) / (2.0 * hs[:, None])
-        mid = 0.5 * (B[:, i] + B[:, j])
-        chosen, res = np.zeros((n, 2)), np.full(n, np.inf)
-        for sign in (1.0, -1.0):
-            o = mid + sign * s[:, None] * normal
-            rk = np.abs(np.hypot(*(o - B[:, k]).T) - l)
-            ok = valid & bends_as_mode(o, i) & bends_as_mode(o, j) & (rk < res)
-            chosen[ok], res[ok] = o[ok], rk[ok]
-        found = np.isfinite(res)
-        ri, rj = chosen - B[:, i], chosen - B[:, j]
-        quality = np.where(found, np.abs(ri[:, 0] * rj[:, 1] - ri[:, 1] * rj[:, 0]) / (l * l), -1.0)
-        better = quality > best_q
-        best_q[better], best_o[better], best_r[better] = quality[better], chosen[better], res[better]
-    if np.any(best_q < 0):
-        m = int(np.argmax(best_q < 0))
-        raise WorkspaceError(
-            f"active angles {theta_a[m].round(9)} rad at sample {m} do not close any loop in working "
-            f"modes {modes}: every pair of elbows is more than 2 l={params.reach:.9g} m apart, or "
-            f"bends a chain against its mode"
-        )
-    if np.any(best_q < 1e-9):
-        m = int(np.argmin(best_q))
-        raise SingularityError(
-            f"active angles {theta_a[m].round(9)} rad at sample {m} put all distal links parallel "
-            f"(direct singularity): the end-effector is not determined"
-        )
-    rel = best_o[:, None, :] - B  # (N, 3, 2)
-    tb = np.arctan2(rel[..., 1], rel[..., 0])
-    theta = np.concatenate([theta_a, theta_a + kin._wrap(tb - theta_a)], axis=1)
-    return theta, best_r
 
 
 def from_simulation(result: Any, robot: Robot) -> Samples:
@@ -227,7 +161,8 @@ def from_log(
             f"{padlen}) with {n_trim} samples trimmed at each end"
         )
 
-    theta, residual = forward_kinematics_batch(robot, np.unwrap(log.theta_a, axis=0))
+    fk = robot.forward_kinematics(np.unwrap(log.theta_a, axis=0))
+    theta, residual = fk.theta, fk.residual
     if np.max(residual) > max_loop_residual:
         m = int(np.argmax(residual))
         raise InputError(

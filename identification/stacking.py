@@ -17,11 +17,14 @@ Per sample n the identification equations are W_n x = y_n (r rows). Before stack
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+
 import numpy as np
 import numpy.typing as npt
 from scipy import signal
 
 from gpm.errors import IdentificationError, InputError
+from identification.lstsq import Fit, solve
 from identification.samples import Samples
 
 DEFAULT_VELOCITY_THRESHOLD = 0.02
@@ -109,3 +112,43 @@ def stack(
         sw = np.sqrt(w[mask])
         W, y = W * sw[:, None, None], y * sw[:, None]
     return W.reshape(-1, W.shape[2]), y.reshape(-1), mask
+
+
+def fit(
+    W: np.ndarray,
+    y: np.ndarray,
+    samples: Samples,
+    names: list[str] | tuple[str, ...],
+    hints: Callable[[np.ndarray], Mapping[str, str]],
+    velocity_threshold: float,
+    parallel_cutoff: float | None,
+    weights: npt.ArrayLike | None,
+    cond_limit: float,
+    cond_warn: float,
+) -> tuple[Fit, np.ndarray, np.ndarray]:
+    """:func:`stack` then :func:`identification.lstsq.solve`, one sample per parameter at least.
+
+    Args:
+        W, y: Per-sample equations (N, r, c) and (N, r).
+        samples: Their samples.
+        names: Parameter names (c,).
+        hints: Reasons for zero columns from the used samples' active velocities (n, 3) [rad/s].
+        velocity_threshold, parallel_cutoff, weights: See :func:`stack`.
+        cond_limit, cond_warn: See :func:`identification.lstsq.solve`.
+
+    Returns:
+        The fit, the stacked regressor (m, c) and the mask of used samples (N,).
+    """
+    Ws, ys, mask = stack(
+        W,
+        y,
+        samples,
+        velocity_threshold=velocity_threshold,
+        parallel_cutoff=parallel_cutoff,
+        weights=weights,
+        min_samples=len(names),
+    )
+    result = solve(
+        Ws, ys, names, hints=hints(samples.dtheta[mask, :3]), cond_limit=cond_limit, cond_warn=cond_warn
+    )
+    return result, Ws, mask

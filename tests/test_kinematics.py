@@ -69,6 +69,32 @@ def test_ik_then_fk_returns_the_point(p, modes):
     assert 0.0 <= fk.residual < 1e-12
 
 
+@PROPERTY
+@given(
+    points=st.lists(reachable_points(min_sine=0.2), min_size=1, max_size=20),
+    deltas=st.lists(st.floats(-1e-2, 1e-2), min_size=3, max_size=3),
+    modes=st.sampled_from(MODES),
+)
+def test_batch_fk_equals_per_sample_fk(points, deltas, modes):
+    """A batch (N, 3) gives, row by row, the single-sample record (perturbed angles: residual > 0)."""
+    robot = ROBOTS[modes]
+    theta_a = robot.inverse_kinematics(np.array(points))[:, :3] + np.array(deltas)
+    try:
+        singles = [robot.forward_kinematics(ta) for ta in theta_a]
+    except (gpm.WorkspaceError, gpm.SingularityError):
+        with pytest.raises((gpm.WorkspaceError, gpm.SingularityError), match="at sample"):
+            robot.forward_kinematics(theta_a)
+        return
+    batch = robot.forward_kinematics(theta_a)
+    n = len(points)
+    assert batch.p.shape == (n, 2) and batch.theta.shape == (n, 6)
+    assert batch.residual.shape == (n,) and batch.pair.shape == (n, 2)
+    np.testing.assert_allclose(batch.p, [f.p for f in singles], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(batch.theta, [f.theta for f in singles], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(batch.residual, [f.residual for f in singles], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(batch.pair, [f.pair for f in singles])
+
+
 def test_fk_on_the_paper_circle_centre(robot):
     """Hand case: the circle centre (216.5, 250) mm (SPEC.md section 6)."""
     p = np.array([0.2165, 0.250])

@@ -219,10 +219,15 @@ def test_check_workspace_refuses_unreachable_and_boundary(robot: gpm.Robot) -> N
     far = tj.line(start=(0.2, 0.25), end=(0.6, 0.25), vmax=0.5, amax=10.0)
     with pytest.raises(gpm.WorkspaceError, match=r"leaves the workspace at sample \d+ .*A1"):
         tj.check_workspace(robot, far)
+    with pytest.raises(gpm.WorkspaceError, match=r"leaves the workspace at sample \d+ .*A1"):
+        far.joints(robot)  # refused before any joint reference (so any run) exists
     # d1 = 0.4875 m < 2 l = 0.488 m: reachable, but |sin(tb1 - ta1)| = sin(2 arccos(d1 / 2l)) = 0.09
     edge = tj.line(start=(0.40, 0.25), end=(0.4875, 0.25), vmax=0.1, amax=1.0)
     with pytest.raises(gpm.WorkspaceError, match=r"boundary .* chain 1 is nearly stretched"):
         tj.check_workspace(robot, edge)
+    with pytest.raises(gpm.WorkspaceError, match=r"chain 1 is nearly stretched"):
+        edge.joints(robot)
+    assert edge.joints(robot, min_sine=0.05).theta.shape == (edge.n_samples, 6)
     broken = tj.preset("line-0.2")._replace(p=np.full((3, 2), np.nan))
     with pytest.raises(gpm.InputError, match="trajectory p must have shape"):
         tj.check_workspace(robot, broken)

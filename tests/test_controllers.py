@@ -1,0 +1,227 @@
+"""Controllers (controllers.pd) and the experiments (controllers.experiments) against independent truth.
+
+Truth: eqs 29-33 written out here with the paper's numbers (Kp = 800000, Kd = 5000000, k =
+1481.6, Table 2), the closed form of tests/closed_form.py (IK eqs 1-4, M and C eqs 12-13, G),
+central differences for the desired acceleration, and the simulated plant itself for the
+closed-loop properties (a perfect model must track, a wrong one must not).
+
+Scales: one encoder count is 2 pi / 2**17 = 4.8e-5 rad; at Kp = 800000 a 1e-3 rad error is 800
+counts, so hand-computed commands are compared to 1e-6 counts (rounding of the same formulas).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import closed_form as cf
+import numpy as np
+import pytest
+
+import gpm
+from controllers import PAPER_GAINS, PD, AugmentedPD, MotorFailure
+from controllers.experiments import (
+    NOMINAL,
+    PAPER_RMSE_MM,
+    PERFECT,
+    distribute,
+    track,
+    tracking_table,
+)
+from controllers.reproduce import reproduce
+from gpm.board import Friction
+from gpm.plant import PlantParams
+from gpm.trajectories import preset
+
+P0 = gpm.GPM2002
+ROBOT = gpm.Robot()
+KP, KD, K = 800000.0, 5000000.0, 1481.6  # section 5.3 and Table 2
+FV = np.array([1425.5, 2363.1, 1947.0])  # Table 2 [counts/(rad/s)]
+D_PLUS, D_MINUS = np.array([625.4, 392.6, 417.8]), np.array([-923.6, -567.8, -651.6])
+T = 0.002  # section 5: 2 ms
+
+
+def desired(traj, k):
+    """theta_d, dtheta_d, ddtheta_d (6,) at sample k from the closed form (eqs 1-4, G, differences)."""
+    p, dp, ddp = traj.p[k], traj.dp[k], traj.ddp[k]
+    theta = cf.ik(P0, p)
+    G = cf.velocity_map(P0, theta)
+    eps = 1e-5  # [s]
+    dG = (cf.velocity_map(P0, cf.ik(P0, p + eps * dp)) - cf.velocity_map(P0, cf.ik(P0, p - eps * dp))) / (
+        2 * eps
+    )
+    return theta, G @ dp, G @ ddp + dG @ dp
+
+
+# ------------------------------------------------------------------ eqs 29-33 by hand
+def test_pd_reproduces_eqs_29_30_on_hand_computed_numbers():
+    """u = Kp e + Kd de, e = ta_hat - ta [rad], de = e_k - e_{k-1} [rad/2ms] (encoder differences)."""
+    traj = preset("circle-0.2")
+    pd = PD(traj, ROBOT)
+    pd.reset()
+    offsets = [np.array([1e-3, -2e-3, 5e-4]), np.array([1.5e-3, -1e-3, 0.0]), np.array([0.0, 2e-4, -3e-4])]
+    ta = [cf.ik(P0, traj.p[k])[:3] - offsets[k] for k in range(3)]  # measured = desired - offset
+    u0, u1, u2 = (pd(k * T, ta[k]) for k in range(3))
+    # first sample after reset: no previous reading, de = 0
+    np.testing.assert_allclose(u0, KP * offsets[0], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(u0, [800.0, -1600.0, 400.0], rtol=0, atol=1e-6)  # by hand
+    # then de_k = e_k - e_{k-1}: (1.5e-3 - 1e-3) Kd = 2500 counts on motor 1, etc.
+    np.testing.assert_allclose(u1, KP * offsets[1] + KD * (offsets[1] - offsets[0]), rtol=0, atol=1e-6)
+    np.testing.assert_allclose(u1, [1200.0 + 2500.0, -800.0 + 5000.0, 0.0 - 2500.0], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(u2, KP * offsets[2] + KD * (offsets[2] - offsets[1]), rtol=0, atol=1e-6)
+
+
+def test_zero_tracking_error_gives_zero_pd_command():
+    """On the desired samples (closed-form IK, equal to the model's within rounding): u = 0."""
+    traj = preset("line-0.5")
+    pd = PD(traj, ROBOT)
+    pd.reset()
+    for k in range(60):
+        # 1e-6 counts ~ Kp * 1e-12 rad: rounding of two IK implementations only
+        np.testing.assert_allclose(pd(k * T, cf.ik(P0, traj.p[k])[:3]), 0.0, rtol=0, atol=1e-6)
+
+
+def test_augmented_pd_reproduces_eqs_31_33_on_hand_computed_numbers():
+    """u = Kp e + Kd de + k D_i + f_i: D_i = active rows of M dd + C d (eq 32), f_i eq 33 with Table 2."""
+    traj = preset("circle-0.5")
+    apd = AugmentedPD(traj, ROBOT)  # Table 2 friction, the paper's gains, eq 32
+    apd.reset()
+    k0, k1 = 300, 301
+    th0, _, _ = desired(traj, k0)
+    th1, dth1, ddth1 = desired(traj, k1)
+    e0, e1 = np.array([2e-4, 0.0, -1e-4]), np.array([1e-4, 3e-4, -1e-4])
+    apd(k0 * T, th0[:3] - e0)
+    u = apd(k1 * T, th1[:3] - e1)
+    D = (cf.mass_matrix(P0, th1) @ ddth1 + cf.coriolis(P0, th1, dth1) @ dth1)[:3]  # eq 32 [N m]
+    v = dth1[:3]  # [rad/s]
+    f = (D_PLUS + D_MINUS) / 2 + np.sign(v) * (D_PLUS - D_MINUS) / 2 + FV * v  # eq 33 [counts]
+    expected = KP * e1 + KD * (e1 - e0) + K * D + f
+    # 1e-3 counts: the central difference of ddtheta_d (O(eps^2)) and rounding
+    np.testing.assert_allclose(u, expected, rtol=0, atol=1e-3)
+    assert np.all(np.abs(v) > 0.05)  # the sign() of eq 33 is decided, Coulomb is in the numbers
+
+
+def test_augmented_pd_on_the_reference_gives_the_feedforward_only():
+    traj = preset("circle-0.2")
+    apd = AugmentedPD(traj, ROBOT, distribution="pinv")
+    apd.reset()
+    for k in (0, 1, 2, 500):
+        th, dth, ddth = desired(traj, k)
+        u = apd(k * T, th[:3])
+        tau = apd.distribution(th, dth, ddth).tau
+        np.testing.assert_allclose(u, K * tau, rtol=1e-7, atol=1e-6)
+
+
+# ------------------------------------------------------------------ closed loop on the simulated plant
+def perfect_run(name, distribution, gains_factor, lead=T / 2):
+    """Same Robot in plant and controller, no friction anywhere, exact encoders, RK4 plant."""
+    traj = preset(name)
+    plant = PlantParams(friction=Friction.none(), encoder_counts=None, integrator="rk4")
+    ctl = AugmentedPD(
+        traj, ROBOT, plant.board, Friction.none(), PAPER_GAINS.scaled(gains_factor), distribution, lead=lead
+    )
+    theta0 = ROBOT.inverse_kinematics(traj.p[0])
+    res = gpm.simulate(
+        ROBOT, ctl, traj.duration, theta0=theta0, dtheta0=ROBOT.velocity_map(theta0) @ traj.dp[0], plant=plant
+    )
+    return res, traj
+
+
+def test_exact_feedforward_tracks_with_tiny_gains():
+    """Circle at 0.5 m/s, gains 1e-3 of the paper's: the exact FF (qp) tracks within ~10 um RMSE
+    (measured 6.2 um, peak 12 um; the ZOH lead T/2 compensates the hold's delay), while eq 32
+    with the same tiny gains loses the path by tens of mm (measured 56 mm)."""
+    exact, traj = perfect_run("circle-0.5", "qp", 1e-3)
+    assert exact.rmse(traj) < 1e-5  # [m]
+    assert np.abs(exact.tracking_error(traj)).max() < 2.5e-5
+    approx, _ = perfect_run("circle-0.5", None, 1e-3)
+    assert approx.rmse(traj) > 1e-2  # eq 32 is not an exact feed-forward of the closed chain
+
+
+def test_failed_motor_gives_no_torque_and_the_others_track():
+    traj = preset("line-0.2")
+    run = track(traj, "apd-qp", nominal=PERFECT, failure=MotorFailure(0, 0.5))
+    res = run.result
+    after = res.t >= 0.5
+    np.testing.assert_array_equal(res.command[after, 0], 0.0)
+    assert np.all(np.abs(res.command[~after, 0]) > 0)
+    assert run.rmse_m < 2e-4 and run.statuses == {"optimal": len(res.t)}
+    assert run.min_distal_sine > 0.3  # chains 2 and 3 stay clear of their direct singularity
+    with pytest.raises(gpm.InputError, match="failed motor"):
+        track(traj, "apd", failure=MotorFailure(0, 0.5))
+
+
+def test_unknown_names_are_refused():
+    with pytest.raises(gpm.InputError, match="apd-qp"):
+        track("line-0.2", "lqr")
+    with pytest.raises(gpm.InputError, match=r"circle-0\.2"):
+        track("square-0.2", "pd")
+
+
+# ------------------------------------------------------------------ experiments: nominal model, records
+def test_nominal_model_is_the_documented_perturbation():
+    robot = NOMINAL.robot(ROBOT)
+    for true, nom in zip(P0.links_a + P0.links_b, robot.params.links_a + robot.params.links_b, strict=True):
+        assert nom.mass == pytest.approx(1.05 * true.mass, rel=1e-12)
+        assert nom.inertia == pytest.approx(1.05 * true.inertia, rel=1e-12)
+        assert nom.com == pytest.approx(true.com, rel=1e-12)
+    f = NOMINAL.friction_of(gpm.TABLE2)
+    np.testing.assert_allclose(f.fv, 0.9 * FV, rtol=1e-12)
+    np.testing.assert_allclose(np.add(f.d, f.fs), 0.9 * D_PLUS, rtol=1e-12)
+    assert PERFECT.robot(ROBOT) is ROBOT
+
+
+def test_paper_values_are_tables_3_and_4():
+    assert PAPER_RMSE_MM[("line", 0.2)] == {"pd": 0.7140, "apd": 0.1111}
+    assert PAPER_RMSE_MM[("line", 0.5)] == {"pd": 1.1011, "apd": 0.2560}
+    assert PAPER_RMSE_MM[("circle", 0.2)] == {"pd": 0.7210, "apd": 0.1029}
+    assert PAPER_RMSE_MM[("circle", 0.5)] == {"pd": 1.2189, "apd": 0.4525}
+
+
+@pytest.fixture(scope="module")
+def reproduction(tmp_path_factory):
+    return reproduce(out=tmp_path_factory.mktemp("figures"))
+
+
+def test_reproduce_holds_the_issue_keys_and_the_paper_conclusion(reproduction):
+    d = json.loads(json.dumps(reproduction.as_dict()))
+    tracking = d["tracking"]
+    assert len(tracking) == 12
+    got = {(r["trajectory"], r["speed"], r["controller"]) for r in tracking}
+    assert got == {(s, v, c) for s in ("line", "circle") for v in (0.2, 0.5) for c in ("pd", "apd", "apd-qp")}
+    for r in tracking:
+        assert isinstance(r["rmse_mm"], float) and 0 < r["rmse_mm"] < 5
+    strategies = [r["strategy"] for r in d["distribution"]]
+    assert strategies == ["paper", "pinv", "qp", "preload", "minmax"]
+    for r in d["distribution"]:
+        assert len(r["rms_torque_nm"]) == 3 and len(r["peak_torque_nm"]) == 3
+        assert isinstance(r["max_residual_nm"], float)
+    assert d["conclusions"] == {"apd_beats_pd": True, "apd_qp_beats_apd": True}
+    # the simulated PD is within a factor 3 of the real robot's (Tables 3-4)
+    for r in tracking:
+        if r["controller"] == "pd":
+            paper = PAPER_RMSE_MM[(r["trajectory"], r["speed"])]["pd"]
+            assert paper / 3 < r["rmse_mm"] < 3 * paper
+
+
+def test_reproduce_writes_the_figures_and_tables(reproduction):
+    assert len(reproduction.figures) == 9
+    for path in reproduction.figures:
+        with open(path, "rb") as fh:
+            assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
+    text = tracking_table(reproduction.runs)
+    assert "0.7140" in text and "Table 4" in text
+    assert "qp" in reproduction.table()
+
+
+def test_distribute_record():
+    c = distribute("line-0.5", ("paper", "pinv", "qp"))
+    d = json.loads(json.dumps(c.as_dict()))
+    assert d["trajectory"] == "line-0.5" and len(d["strategies"]) == 3
+    qp, pinv, paper = (
+        next(s for s in d["strategies"] if s["strategy"] == n) for n in ("qp", "pinv", "paper")
+    )
+    np.testing.assert_allclose(qp["rms_torque_nm"], pinv["rms_torque_nm"], rtol=1e-8)  # no limit active
+    assert qp["max_residual_nm"] < 1e-8 < paper["max_residual_nm"]
+    assert qp["rmse_mm"] is None
+    assert math.isclose(d["limit_nm"][0], 32767 / K, rel_tol=1e-12)
