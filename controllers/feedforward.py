@@ -146,6 +146,29 @@ class FeedForward:
         """Angles, rates or accelerations (..., 6) in Pinocchio coordinates, x T^T (gpm.robot)."""
         return np.ascontiguousarray(np.asarray(theta) @ self._Tt)
 
+    def _rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[float, ...]:
+        """D = M ddtheta + C dtheta as 6 floats [N m] (active, passive) from Pinocchio's RNEA."""
+        i0, i1, i2, j0, j1, j2 = self._idx
+        tq = pin.rnea(self.model, self.data, q, v, a).tolist()
+        p1, p2, p3 = tq[j0], tq[j1], tq[j2]  # tau = T^T tau_q
+        return tq[i0] - p1, tq[i1] - p2, tq[i2] - p3, p1, p2, p3
+
+    def _friction(self, dtheta: np.ndarray) -> tuple[float, float, float]:
+        """Eq 33 [N m] as 3 floats at the active rates of dtheta (6,) [rad/s]: d + sign(v) fs + fv v."""
+        fd1, fd2, fd3, fs1, fs2, fs3, fv1, fv2, fv3 = self._fric
+        v1, v2, v3 = dtheta.tolist()[:3]
+        return (
+            fd1 + (fs1 if v1 > 0.0 else (-fs1 if v1 < 0.0 else 0.0)) + fv1 * v1,
+            fd2 + (fs2 if v2 > 0.0 else (-fs2 if v2 < 0.0 else 0.0)) + fv2 * v2,
+            fd3 + (fs3 if v3 > 0.0 else (-fs3 if v3 < 0.0 else 0.0)) + fv3 * v3,
+        )
+
+    def paper_pin(self, dtheta: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Eq 32 + eq 33, D_a + f_a (3,) [N m], of a sample in Pinocchio coordinates (hot path)."""
+        d1, d2, d3, _, _, _ = self._rnea(q, v, a)
+        f1, f2, f3 = self._friction(dtheta)
+        return np.array((d1 + f1, d2 + f2, d3 + f3))
+
     def equation(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> FeedForwardEquation:
         """Equation (FF) at a desired sample (each (6,) [rad], [rad/s], [rad/s^2]); unchecked."""
         T = self._T
@@ -160,17 +183,9 @@ class FeedForward:
         Scalar arithmetic on the 3 chains (the hot path of a 2 ms control step): G_a rows
         e(tb_i) / (l s_i), G_p rows -e(ta_i) / (l s_i), s_i = sin(tb_i - ta_i) (gpm.kinematics).
         """
-        i0, i1, i2, j0, j1, j2 = self._idx
-        tq = pin.rnea(self.model, self.data, q, v, a).tolist()
-        p1, p2, p3 = tq[j0], tq[j1], tq[j2]  # tau = T^T tau_q
-        d1, d2, d3 = tq[i0] - p1, tq[i1] - p2, tq[i2] - p3
-        fd1, fd2, fd3, fs1, fs2, fs3, fv1, fv2, fv3 = self._fric
+        d1, d2, d3, p1, p2, p3 = self._rnea(q, v, a)
+        f1, f2, f3 = self._friction(dtheta)
         ta1, ta2, ta3, tb1, tb2, tb3 = theta.tolist()
-        v1, v2, v3 = dtheta.tolist()[:3]
-        # eq 33: d + sign(v) fs + fv v, sign(0) = 0
-        f1 = fd1 + (fs1 if v1 > 0.0 else (-fs1 if v1 < 0.0 else 0.0)) + fv1 * v1
-        f2 = fd2 + (fs2 if v2 > 0.0 else (-fs2 if v2 < 0.0 else 0.0)) + fv2 * v2
-        f3 = fd3 + (fs3 if v3 > 0.0 else (-fs3 if v3 < 0.0 else 0.0)) + fv3 * v3
         l = self._l
         sin, cos = math.sin, math.cos
         s1, s2, s3 = sin(tb1 - ta1), sin(tb2 - ta2), sin(tb3 - ta3)

@@ -163,11 +163,14 @@ class AugmentedPD(PD):
 
     Zero-order hold. The command of t_k is held over [t_k, t_k + T): an exact feed-forward of
     the motion at t_k then acts, on average, half a period late, and without feedback the error
-    grows (to 0.3 mm in 1 s on a 0.2 m/s circle with the PD gains at 1e-3 of the paper's).
-    ``lead = T / 2`` evaluates the feed-forward at the middle of the hold interval, t_k + T/2 (the
-    ZOH's equivalent delay of T/2, a standard sampled-data result, e.g. Franklin, Powell and
-    Workman, "Digital Control of Dynamic Systems"), which brings that open-loop error below 1 um
-    (simulated with the RK4 plant, same circle, zero gains). The paper's eq 31 uses the sample at t_k:
+    grows. ``lead = T / 2`` evaluates the feed-forward at the middle of the hold interval,
+    t_k + T/2 (the ZOH's equivalent delay of T/2, a standard sampled-data result, e.g. Franklin,
+    Powell and Workman, "Digital Control of Dynamic Systems"). Measured on the 0.2 m/s circle
+    (perfect model, no friction, exact encoders, RK4 plant, ``qp``): with zero PD gains the error
+    after 1 s is 196 um with ``lead = 0`` and 8 um with T/2; with gains at 1e-3 of the paper's,
+    the RMSE is 956 um and 3.3 um. On the line, whose acceleration jumps at the T-curve's
+    switches, the mid-interval sample interpolates the acceleration across the jump (see
+    ``gpm.Trajectory.sample``) and the lead does not help. The paper's eq 31 uses the sample at t_k:
     ``lead = 0`` by default. The PD part always uses t_k.
 
     Args:
@@ -217,7 +220,9 @@ class AugmentedPD(PD):
         self._k = float(self.board.k)
         self._failure = None if distribution is None else distribution.failure
         ref = self.ff_reference
-        self._ff_pin = tuple(self.feedforward.to_pinocchio(x) for x in (ref.theta, ref.dtheta, ref.ddtheta))
+        pin_rows = (self.feedforward.to_pinocchio(x) for x in (ref.theta, ref.dtheta, ref.ddtheta))
+        # per row: theta_d, dtheta_d and (q, v, a) = T (theta_d, dtheta_d, ddtheta_d), built once
+        self._ff_rows = list(zip(ref.theta, ref.dtheta, *pin_rows, strict=True))
         self.last: DistributionResult | None = None
         self.statuses: dict[str, int] = {}
 
@@ -230,13 +235,10 @@ class AugmentedPD(PD):
 
     def feedforward_torque(self, t: float, k: int) -> np.ndarray:
         """The feed-forward [N m] (3,) of row k (time t_k + lead): eq 32 + eq 33 / k, or the strategy's."""
-        ref = self.ff_reference
-        th, dth = ref.theta[k], ref.dtheta[k]
+        row = self._ff_rows[k]
         if self.distribution is None:
-            D = self.feedforward.inverse_dynamics(th, dth, ref.ddtheta[k])
-            return D[:3] + self.feedforward.friction(dth[:3])
-        q, v, a = self._ff_pin
-        res = self.distribution.solve(self.feedforward.equation_pin(th, dth, q[k], v[k], a[k]), t)
+            return self.feedforward.paper_pin(*row[1:])
+        res = self.distribution.solve(self.feedforward.equation_pin(*row), t)
         self.last = res
         self.statuses[res.status] = self.statuses.get(res.status, 0) + 1
         return res.tau

@@ -19,7 +19,7 @@ from gpm.params import GPM2002, LinkParams, RobotParams
 from gpm.plant import PlantParams
 from gpm.robot import Robot
 from gpm.simulation import Controller, SimulationResult, simulate
-from gpm.trajectories import PRESETS, Trajectory, circle, line, preset
+from gpm.trajectories import PRESETS, Trajectory, check_workspace, circle, line, preset
 from gpm.urdf import write_urdf
 
 __version__ = "0.1.0"
@@ -47,6 +47,7 @@ __all__ = [
     "SingularityError",
     "Trajectory",
     "WorkspaceError",
+    "check_workspace",
     "circle",
     "line",
     "preset",

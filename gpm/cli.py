@@ -38,18 +38,25 @@ def _progress(msg: str) -> None:
 
 def _emit(obj: dict, as_json: bool, text: str) -> None:
     if as_json:
-        print(json.dumps(obj, indent=None, default=_json_default))
+        print(json.dumps(_jsonable(obj), allow_nan=False))
     else:
         print(text)
 
 
-def _json_default(x: object) -> object:
+def _jsonable(x: Any) -> Any:
+    """Plain JSON values: arrays to lists, numpy scalars to Python, nan/inf to null (strict JSON)."""
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
     if isinstance(x, np.ndarray):
-        return x.tolist()
+        return _jsonable(x.tolist())
     if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
+        return _jsonable(x.item())
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if x is None or isinstance(x, str | int | bool):
+        return x
     raise TypeError(f"not JSON serialisable: {type(x).__name__}")
 
 
@@ -202,10 +209,14 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     obj = rep.as_dict()
     text = rep.table()
     if not args.no_identify:
-        args.excitation, args.exact, args.controller = False, False, "apd"
-        report = _identify_sim(args, _progress)
-        obj["identification"] = report.as_dict()
-        text += "\n\nidentification (paper's circle, simulated, quantized encoders):\n" + report.table()
+        args.exact, args.controller = False, "apd"
+        for key, args.excitation, what in (
+            ("identification", False, "the paper's circle"),
+            ("identification_excitation", True, "the optimized Fourier excitation"),
+        ):
+            report = _identify_sim(args, _progress)
+            obj[key] = report.as_dict()
+            text += f"\n\nidentification along {what} (simulated, quantized encoders):\n{report.table()}"
     _emit(obj, args.json, text)
     return 0
 
