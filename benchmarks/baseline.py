@@ -233,36 +233,38 @@ class BaselineAPD:
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         """Commands (3,) [counts] at t [s] from the measured active angles theta_a (3,) [rad]."""
         k = min(max(math.floor((t - self.t0) / self.period + 0.5), 0), self.last)
-        th, dth, ddth = self.theta[k], self.dtheta[k], self.ddtheta[k]
-        a1, a2, a3 = theta_a
-        e = (th[0] - a1, th[1] - a2, th[2] - a3)  # eq 30
-        if self._t_prev is None:
-            de = (0.0, 0.0, 0.0)
+        ta1, ta2, ta3, tb1, tb2, tb3 = th = self.theta[k]
+        va1, va2, va3, vb1, vb2, vb3 = dth = self.dtheta[k]
+        aa1, aa2, aa3, ab1, ab2, ab3 = ddth = self.ddtheta[k]
+        y1, y2, y3 = theta_a.tolist() if isinstance(theta_a, np.ndarray) else theta_a
+        e1, e2, e3 = ta1 - y1, ta2 - y2, ta3 - y3  # eq 30
+        t_prev = self._t_prev
+        if t_prev is None:
+            de1 = de2 = de3 = 0.0
         else:
-            scale = self.period / (t - self._t_prev) if t > self._t_prev else 1.0
-            ep = self._e_prev
-            de = ((e[0] - ep[0]) * scale, (e[1] - ep[1]) * scale, (e[2] - ep[2]) * scale)
-        self._t_prev, self._e_prev = t, e
-        if self.matrices:
-            D = (
-                self.model.mass_matrix(th)[:3] @ ddth + self.model.coriolis_matrix(th, dth)[:3] @ dth
-            ).tolist()
-        else:
+            scale = self.period / (t - t_prev) if t > t_prev else 1.0
+            p1, p2, p3 = self._e_prev
+            de1, de2, de3 = (e1 - p1) * scale, (e2 - p2) * scale, (e3 - p3) * scale
+        self._t_prev, self._e_prev = t, (e1, e2, e3)
+        if self.matrices:  # eq 32 literally: active rows of M ddtheta + C dtheta (eqs 16-17)
             m = self.model
-            D = [
-                m.alpha[i] * ddth[i]
-                + m.gamma[i]
-                * (math.cos(th[i] - th[3 + i]) * ddth[3 + i] + math.sin(th[i] - th[3 + i]) * dth[3 + i] ** 2)
-                for i in range(3)
-            ]  # eq 32
+            D1, D2, D3 = (m.mass_matrix(th)[:3] @ ddth + m.coriolis_matrix(th, dth)[:3] @ dth).tolist()
+        else:  # eq 32 with the sparsity of eqs 16-17: chain i couples ta_i and tb_i only
+            (a1, a2, a3), (g1, g2, g3) = self.model.alpha, self.model.gamma
+            cos, sin = math.cos, math.sin
+            D1 = a1 * aa1 + g1 * (cos(ta1 - tb1) * ab1 + sin(ta1 - tb1) * vb1 * vb1)
+            D2 = a2 * aa2 + g2 * (cos(ta2 - tb2) * ab2 + sin(ta2 - tb2) * vb2 * vb2)
+            D3 = a3 * aa3 + g3 * (cos(ta3 - tb3) * ab3 + sin(ta3 - tb3) * vb3 * vb3)
         kp, kd, kk = self.kp, self.kd, self.k
-        u = [
-            kp * e[i]
-            + kd * de[i]
-            + kk * D[i]
-            + self.fd[i]
-            + math.copysign(self.fs[i], dth[i]) * (dth[i] != 0.0)
-            + self.fv[i] * dth[i]  # eqs 31, 33
-            for i in range(3)
-        ]
-        return np.array(u)
+        (fd1, fd2, fd3), (fs1, fs2, fs3), (fv1, fv2, fv3) = self.fd, self.fs, self.fv
+        # eq 33: d + sign(dta_hat) fs + fv dta_hat, sign(0) = 0
+        f1 = fd1 + (fs1 if va1 > 0.0 else -fs1 if va1 < 0.0 else 0.0) + fv1 * va1
+        f2 = fd2 + (fs2 if va2 > 0.0 else -fs2 if va2 < 0.0 else 0.0) + fv2 * va2
+        f3 = fd3 + (fs3 if va3 > 0.0 else -fs3 if va3 < 0.0 else 0.0) + fv3 * va3
+        return np.array(  # eq 31
+            (
+                kp * e1 + kd * de1 + kk * D1 + f1,
+                kp * e2 + kd * de2 + kk * D2 + f2,
+                kp * e3 + kd * de3 + kk * D3 + f3,
+            )
+        )

@@ -42,8 +42,10 @@ class BenchReport:
         model_us: Library function name -> median call time (mass_matrix, coriolis_matrix,
             constraint_jacobian, forward_dynamics of ``gpm.Robot``).
         model_baseline_us: The same of :class:`benchmarks.baseline.ClosedFormModel`.
-        qp_warm_us: ``QPDistribution.solve`` warm-started from the previous sample.
-        qp_cold_us: The same after ``reset()`` (proxsuite ``init`` + ``solve``).
+        control_step_solver_us: The apd-qp step with proxsuite called at every sample (``screen=False``).
+        qp_warm_us: ``QPDistribution.solve`` (default settings) along the path, warm-started.
+        qp_cold_us: The same after ``reset()`` at every sample (proxsuite ``init`` where it is called).
+        qp_solver_warm_us, qp_solver_cold_us: The same with proxsuite at every sample.
         realtime_factor: Simulated time / wall time of :func:`gpm.simulate` under ``apd-qp``.
         plant_realtime_factor: The same run with the recorded commands replayed: the plant alone.
         simulation: Preset simulated; simulation_s: its duration [s]; simulation_wall_s: wall time [s].
@@ -62,8 +64,11 @@ class BenchReport:
     apd_step_us: float
     model_us: dict[str, float]
     model_baseline_us: dict[str, float]
+    control_step_solver_us: float
     qp_warm_us: float
     qp_cold_us: float
+    qp_solver_warm_us: float
+    qp_solver_cold_us: float
     realtime_factor: float
     plant_realtime_factor: float
     simulation: str
@@ -119,72 +124,57 @@ class BenchReport:
         """The figures as a fixed-width table: quantity, gpm, baseline, ratio, target, met."""
         met = self.targets()
         d0, d1 = self.identify_durations_s
-        # (quantity, gpm, baseline or None, show the ratio, target, met or None)
-        rows: list[tuple[str, float, float | None, bool, str, bool | None]] = [
-            (
-                "apd-qp control step [us]",
-                self.control_step_us,
-                self.baseline_step_us,
-                True,
-                "<50, <=2x",
-                met["control_step_under_50us"] and met["control_step_within_2x_baseline"],
-            ),
-            (
-                "  vs baseline with 6x6 M, C [us]",
-                self.control_step_us,
-                self.baseline_matrix_step_us,
-                True,
-                "",
-                None,
-            ),
-            ("apd (eq 32) control step [us]", self.apd_step_us, self.baseline_step_us, True, "", None),
-        ]
-        rows += [
-            (f"{k} [us]", t, self.model_baseline_us[k], True, "", None) for k, t in self.model_us.items()
-        ]
-        rows += [
-            ("QP solve, warm [us]", self.qp_warm_us, None, False, "", None),
-            ("QP solve, cold [us]", self.qp_cold_us, None, False, "", None),
-            (
-                f"simulation {self.simulation} [x real time]",
-                self.realtime_factor,
-                None,
-                False,
-                ">=50",
-                met["realtime_factor_at_least_50"],
-            ),
-            ("  plant alone (commands replayed) [x]", self.plant_realtime_factor, None, False, "", None),
-        ]
+        rows: list[tuple[str, float, float | None, str, bool | None]] = []
+
+        def row(name: str, value: float, base: float | None = None, target: str = "", ok=None) -> None:
+            rows.append((name, value, base, target, ok))
+
+        step_ok = met["control_step_under_50us"] and met["control_step_within_2x_baseline"]
+        row("apd-qp control step [us]", self.control_step_us, self.baseline_step_us, "<50, <=2x", step_ok)
+        row("  vs baseline with 6x6 M, C [us]", self.control_step_us, self.baseline_matrix_step_us)
+        row("  proxsuite at every step [us]", self.control_step_solver_us, self.baseline_step_us)
+        row("apd (eq 32) control step [us]", self.apd_step_us, self.baseline_step_us)
+        for name, t in self.model_us.items():
+            row(f"{name} [us]", t, self.model_baseline_us[name])
+        row("QP solve, warm [us]", self.qp_warm_us)
+        row("QP solve, cold [us]", self.qp_cold_us)
+        row("  proxsuite at every sample, warm [us]", self.qp_solver_warm_us)
+        row("  proxsuite at every sample, cold [us]", self.qp_solver_cold_us)
+        row(
+            f"simulation {self.simulation} [x real time]",
+            self.realtime_factor,
+            None,
+            ">=50",
+            met["realtime_factor_at_least_50"],
+        )
+        row("  plant alone (commands replayed) [x]", self.plant_realtime_factor)
+        ten = abs(d0 - 10.0) < 1e-6
         for method, times, mem in (
             ("paper", self.identify_paper_s, self.identify_paper_mb),
             ("full", self.identify_full_s, self.identify_full_mb),
         ):
-            ten = abs(d0 - 10.0) < 1e-6
-            rows += [
-                (
-                    f"identify_{method} {d0:g} s [s]",
-                    times[0],
-                    None,
-                    False,
-                    "<1" if ten else "",
-                    times[0] < IDENTIFY_LIMIT_S if ten else None,
-                ),
-                (f"identify_{method} {d1:g} s [s]", times[1], None, False, "", None),
-                (
-                    f"  growth exponent ({d1 / d0:g}x data)",
-                    self.growth_exponent(times),
-                    None,
-                    False,
-                    f"<={LINEAR_EXPONENT:g}",
-                    met[f"identify_{method}_linear"],
-                ),
-                (f"  peak memory {d0:g} s [MB]", mem[0], None, False, "", None),
-                (f"  peak memory {d1:g} s [MB]", mem[1], None, False, "", None),
-            ]
+            row(
+                f"identify_{method} {d0:g} s [s]",
+                times[0],
+                None,
+                "<1" if ten else "",
+                times[0] < IDENTIFY_LIMIT_S if ten else None,
+            )
+            row(f"identify_{method} {d1:g} s [s]", times[1])
+            exponent = self.growth_exponent(times)
+            row(
+                f"  growth exponent ({d1 / d0:g}x data)",
+                exponent,
+                None,
+                f"<={LINEAR_EXPONENT:g}",
+                met[f"identify_{method}_linear"],
+            )
+            row(f"  peak memory {d0:g} s [MB]", mem[0])
+            row(f"  peak memory {d1:g} s [MB]", mem[1])
         yes = {True: "yes", False: "NO", None: ""}
         lines = [f"{'quantity':<40}{'gpm':>12}{'baseline':>12}{'ratio':>8}  {'target':<11}met"]
-        for name, value, base, show_ratio, target, ok in rows:
-            ratio = f"{value / base:.2f}" if show_ratio and base else ""
+        for name, value, base, target, ok in rows:
+            ratio = "" if base is None else f"{value / base:.2f}"
             b = "" if base is None else f"{base:.4g}"
             lines.append(f"{name:<40}{value:>12.4g}{b:>12}{ratio:>8}  {target:<11}{yes[ok]}")
         lines.append(f"{'quick run; ' if self.quick else ''}{self.machine}; {self.date}")

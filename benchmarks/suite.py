@@ -7,7 +7,9 @@
    PD in closed form (:class:`benchmarks.baseline.BaselineAPD`), and gpm's own eq 32 controller;
 2. ``mass_matrix``, ``coriolis_matrix``, ``constraint_jacobian`` and ``forward_dynamics`` of
    :class:`gpm.Robot` beside :class:`benchmarks.baseline.ClosedFormModel`, at poses along the path;
-3. ``QPDistribution.solve`` alone, warm-started along the path and cold (after ``reset()``);
+3. ``QPDistribution.solve`` alone, warm-started along the path and cold (after ``reset()``), as
+   configured by default (the closed-form screening of interior optima skips the solver where no
+   bound can be active) and with ``screen=False`` (proxsuite at every sample), also in item 1;
 4. the real-time factor of :func:`gpm.simulate` under ``apd-qp`` (plant 0.5 ms, control 2 ms);
 5. identification (``from_log`` then ``identify_paper`` or ``identify_full``) from 10 s and
    100 s of 2 ms data: the simulated run's log, repeated end to end (each run starts and ends at
@@ -117,14 +119,24 @@ def _measured_angles(theta_a: np.ndarray) -> np.ndarray:
     return theta_a + 3e-4 * np.sin(0.01 * k + np.array([0.0, 2.0, 4.0]))
 
 
+def _solver_qp(robot: gpm.Robot) -> QPDistribution:
+    """A QPDistribution that calls proxsuite at every sample (no closed-form screening)."""
+    try:
+        return QPDistribution(robot, screen=False)
+    except TypeError:  # a version without screening always calls the solver
+        return QPDistribution(robot)
+
+
 def _control_steps(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> dict[str, float]:
-    """Item 1: per-step times [us] of apd-qp, gpm's apd and the two baselines on the same inputs."""
+    """Item 1: per-step times [us] of apd-qp (screened, and proxsuite at every step), gpm's apd
+    and the two baselines, on the same inputs."""
     period = gpm.Board().period
     qp = AugmentedPD(traj, robot, distribution="qp")
     readings = _measured_angles(qp.reference.theta[: qp.reference.last, :3])
     times = [k * period for k in range(readings.shape[0])]
     controllers = {
         "apd-qp": qp,
+        "apd-qp-solver": AugmentedPD(traj, robot, distribution=_solver_qp(robot)),
         "apd": AugmentedPD(traj, robot),
         "baseline": BaselineAPD(traj, ClosedFormModel(robot.params)),
         "baseline-matrix": BaselineAPD(traj, ClosedFormModel(robot.params), matrices=True),
@@ -158,18 +170,19 @@ def _model_functions(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> tup
     return {n: times["gpm", n] for n in names}, {n: times["baseline", n] for n in names}
 
 
-def _qp_solve(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> tuple[float, float]:
-    """Item 3: QPDistribution.solve [us] along the path, warm-started, and cold after reset()."""
-    dist = QPDistribution(robot)
+def _qp_solve(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> dict[str, float]:
+    """Item 3: QPDistribution.solve [us] along the path, warm-started and cold (after reset()),
+    as configured by default ("warm", "cold") and with proxsuite at every sample ("solver_...")."""
     jt = traj.joints(robot)
     period = gpm.Board().period
-    eqs = [dist.feedforward.equation(*row) for row in zip(jt.theta, jt.dtheta, jt.ddtheta, strict=True)]
-    warm = [lambda e=e, t=k * period: dist.solve(e, t) for k, e in enumerate(eqs)]
-    cold = [lambda e=e, t=k * period: (dist.reset(), dist.solve(e, t)) for k, e in enumerate(eqs)]
-    times = _median_per_call_us(
-        {"warm": Timed(warm, dist.reset), "cold": Timed(cold[::4], dist.reset)}, passes
-    )
-    return times["warm"], times["cold"]
+    cases = {}
+    for tag, dist in (("", QPDistribution(robot)), ("solver_", _solver_qp(robot))):
+        eqs = [dist.feedforward.equation(*row) for row in zip(jt.theta, jt.dtheta, jt.ddtheta, strict=True)]
+        warm = [lambda d=dist, e=e, t=k * period: d.solve(e, t) for k, e in enumerate(eqs)]
+        cold = [lambda d=dist, e=e, t=k * period: (d.reset(), d.solve(e, t)) for k, e in enumerate(eqs)]
+        cases[tag + "warm"] = Timed(warm, dist.reset)
+        cases[tag + "cold"] = Timed(cold[::4], dist.reset)
+    return _median_per_call_us(cases, passes)
 
 
 def _simulate(robot: gpm.Robot, traj: gpm.Trajectory) -> gpm.SimulationResult:
@@ -276,7 +289,7 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
     say("model functions")
     lib, base = _model_functions(robot, path, 2 if quick else 20)
     say("QP solve, warm and cold")
-    qp_warm, qp_cold = _qp_solve(robot, path, passes)
+    qp = _qp_solve(robot, path, passes)
     say(f"simulation of {sim_name} ({path.duration:.3g} s) under apd-qp")
     wall, plant_wall, result = _simulation(robot, path, 1 if quick else 3)
     durations = (2.0, 10.0) if quick else (10.0, 100.0)
@@ -289,8 +302,11 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
         apd_step_us=steps["apd"],
         model_us=lib,
         model_baseline_us=base,
-        qp_warm_us=qp_warm,
-        qp_cold_us=qp_cold,
+        control_step_solver_us=steps["apd-qp-solver"],
+        qp_warm_us=qp["warm"],
+        qp_cold_us=qp["cold"],
+        qp_solver_warm_us=qp["solver_warm"],
+        qp_solver_cold_us=qp["solver_cold"],
         realtime_factor=path.duration / wall,
         plant_realtime_factor=path.duration / plant_wall,
         simulation=sim_name,

@@ -208,13 +208,16 @@ class FeedForward:
         a22 = g1y * g1y + g2y * g2y + g3y * g3y
         det = a11 * a22 - a12 * a12
         x, y = (a22 * bx - a12 * by) / det, (a11 * by - a12 * bx) / det
+        # one buffer, six views (one allocation instead of six)
+        buf = np.array(
+            (
+                g1x, g1y, g2x, g2y, g3x, g3y, bx, by, n1 * scale, n2 * scale, n3 * scale,
+                d1, d2, d3, p1, p2, p3, f1, f2, f3,
+                g1x * x + g1y * y, g2x * x + g2y * y, g3x * x + g3y * y,
+            )
+        )  # fmt: skip
         return FeedForwardEquation(
-            np.array(((g1x, g1y), (g2x, g2y), (g3x, g3y))),
-            np.array((bx, by)),
-            np.array((n1 * scale, n2 * scale, n3 * scale)),
-            np.array((d1, d2, d3, p1, p2, p3)),
-            np.array((f1, f2, f3)),
-            np.array((g1x * x + g1y * y, g2x * x + g2y * y, g3x * x + g3y * y)),
+            buf[0:6].reshape(3, 2), buf[6:8], buf[8:11], buf[11:17], buf[17:20], buf[20:23]
         )
 
     def __call__(

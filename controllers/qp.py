@@ -10,6 +10,15 @@ sigma_i tau_i >= margin_i (soft). All are box constraints of one proxsuite dense
 solution line is computed exactly (:meth:`FeedForwardEquation.interval`), so that an
 infeasible set of bounds is recognised by arithmetic, not by the solver's tolerances; the
 fallbacks are those of :mod:`controllers.distribution`.
+
+Screening (``screen=True``, the default). The minimizer of tau^T W tau on the solution line
+alone is closed form, tau* = tau_p + s* n, s* = -n^T W tau_p / n^T W n (tau_p for W = I). When
+tau* lies strictly inside the bounds it satisfies the KKT conditions of (QP) with every bound
+multiplier zero, so it *is* the solution, and the solver is not called. proxsuite solves every
+sample where a bound may be active (limits, failed motor, rate limit, preload); its warm start
+is then its previous solution. On the paper's trajectories no limit binds, so the screened QP
+costs about as much as ``pinv``; ``screen=False`` calls proxsuite at every sample
+(``solver_calls`` counts the calls since :meth:`QPDistribution.reset`).
 """
 
 from __future__ import annotations
@@ -37,6 +46,8 @@ from gpm.board import Board, Friction
 from gpm.errors import InputError
 
 _SOLVED = proxsuite.proxqp.PROXQP_SOLVED
+_NONE_ACTIVE = np.zeros(3, dtype=np.int8)
+_NONE_ACTIVE.flags.writeable = False
 
 
 class QPDistribution(Distribution):
@@ -50,6 +61,8 @@ class QPDistribution(Distribution):
         rate_limit: Largest torque rate |dtau/dt| [N m/s], scalar or (3,); None for none.
         eps_abs: proxsuite's absolute accuracy on the residuals [N, N m].
         max_iter: proxsuite's iteration limit.
+        screen: Return the line optimum without the solver when it is strictly inside the
+            bounds (module docstring).
     """
 
     name = "qp"
@@ -68,6 +81,7 @@ class QPDistribution(Distribution):
         rate_limit: npt.ArrayLike | None = None,
         eps_abs: float = 1e-11,
         max_iter: int = 200,
+        screen: bool = True,
     ) -> None:
         super().__init__(
             robot, board, friction, limit=limit, failure=failure, weights=weights, singular_tol=singular_tol
@@ -82,8 +96,10 @@ class QPDistribution(Distribution):
         if not (math.isfinite(eps_abs) and eps_abs > 0):
             raise InputError(f"eps_abs={eps_abs!r} must be finite and > 0")
         self.eps_abs = float(eps_abs)
+        self.screen = bool(screen)
         self.max_iter = int(max_iter)
         self._H = 2.0 * self.W
+        self._identity = bool(np.array_equal(self.W, np.eye(3)))
         self._g = np.zeros(3)
         self._At = np.empty((2, 3))
         self.qp = self._new_qp()
@@ -101,6 +117,7 @@ class QPDistribution(Distribution):
     def reset(self) -> None:
         """Cold start at the next sample; forget the previous torque of the rate limit."""
         self._ready = False
+        self.solver_calls = 0
         self._boxes: tuple[np.ndarray, np.ndarray] | None = None
         self._tau_prev: np.ndarray | None = None
         self._t_prev = -math.inf
@@ -120,6 +137,7 @@ class QPDistribution(Distribution):
         Warm start: ``update`` + ``solve`` from the previous solution; the boxes are passed only
         when they changed (the motor limits are one pair of arrays, :meth:`hard_bounds`).
         """
+        self.solver_calls += 1
         At = self._At
         At[:, :] = eq.Ga.T
         qp = self.qp
@@ -163,6 +181,27 @@ class QPDistribution(Distribution):
         s = min(max(-float(tp @ Wn) / float(eq.n @ Wn), s_lo), s_hi)
         return tp + s * eq.n
 
+    def interior_optimum(
+        self, eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray
+    ) -> np.ndarray | None:
+        """tau* = tau_p + s* n, the minimizer on the line alone, if strictly inside the bounds
+        (by 1e-9 (1 + |bound|) N m; then it solves (QP) exactly), else None."""
+        tp = eq.tau_p
+        if self._identity:
+            x1, x2, x3 = tp.tolist()
+        else:
+            x1, x2, x3 = self.line_solution(eq, -math.inf, math.inf).tolist()
+        l1, l2, l3 = lower.tolist()
+        u1, u2, u3 = upper.tolist()
+        tol = 1e-9
+        if (
+            l1 + tol * (1.0 + abs(l1)) < x1 < u1 - tol * (1.0 + abs(u1))
+            and l2 + tol * (1.0 + abs(l2)) < x2 < u2 - tol * (1.0 + abs(u2))
+            and l3 + tol * (1.0 + abs(l3)) < x3 < u3 - tol * (1.0 + abs(u3))
+        ):
+            return tp if self._identity else np.array((x1, x2, x3))
+        return None
+
     @staticmethod
     def _feasible(eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray) -> bool:
         """Some solution of FF within the bounds: tau_p itself (the usual case, 3 comparisons),
@@ -183,6 +222,10 @@ class QPDistribution(Distribution):
             return self._remember(res, t)
         status = OPTIMAL
         soft = self.soft_bounds(eq, t, lower, upper, failed)
+        if soft is None and self.screen:  # the usual sample: no soft bounds, none active
+            tau = self.interior_optimum(eq, lower, upper)
+            if tau is not None:
+                return self._remember(self._interior(eq, tau, lower, upper, status, t0), t)
         if soft is not None and self._feasible(eq, *soft):
             lower, upper = soft
         else:
@@ -190,10 +233,32 @@ class QPDistribution(Distribution):
                 status = RELAXED
             if not self._feasible(eq, lower, upper):
                 return self._remember(self.fallback(eq, lower, upper, INFEASIBLE, t0), t)
+        tau = self.interior_optimum(eq, lower, upper) if self.screen and soft is not None else None
+        if tau is not None:
+            return self._remember(self._interior(eq, tau, lower, upper, status, t0), t)
         tau = self.qp_solve(eq, lower, upper)
         if tau is None:
             tau, status = self.line_solution(eq, *eq.interval(lower, upper)), NOT_CONVERGED
         return self._remember(self.result(eq, tau, lower, upper, status, t0), t)
+
+    def _interior(
+        self,
+        eq: FeedForwardEquation,
+        tau: np.ndarray,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        status: str,
+        t0: float,
+    ) -> DistributionResult:
+        """The result of a screened sample: on the line by construction (residual 0 for tau_p,
+        rounding otherwise), no bound active."""
+        x1, x2, x3 = tau.tolist()
+        n1, n2, n3 = eq.n.tolist()
+        residual = 0.0 if tau is eq.tau_p else eq.residual(tau)
+        elapsed = time.perf_counter() - t0
+        return DistributionResult(
+            tau, residual, _NONE_ACTIVE, status, elapsed, n1 * x1 + n2 * x2 + n3 * x3, lower, upper
+        )
 
     def _remember(self, res: DistributionResult, t: float) -> DistributionResult:
         self._tau_prev, self._t_prev = res.tau, t

@@ -38,6 +38,7 @@ K = 1481.6  # Table 2
 LIMIT = 32767.0 / K  # the default limit [N m]
 S = {name: make_distribution(name, ROBOT) for name in STRATEGIES}
 WIDE = {name: make_distribution(name, ROBOT, limit=1e3) for name in STRATEGIES}  # limits never active
+SOLVER = make_distribution("qp", ROBOT, limit=1e3, screen=False)  # proxsuite at every sample
 
 
 @st.composite
@@ -135,14 +136,18 @@ def test_paper_is_eq32_plus_eq33_and_reports_its_residual(m):
 @PROPERTY
 @given(motions())
 def test_qp_equals_pinv_without_active_limits(m):
+    """Screened (closed-form interior optimum) and through proxsuite at every sample alike."""
     Ga, b, _, _, tp, _ = truth(*m)
-    qp, pinv = WIDE["qp"](*m), S["pinv"](*m)
+    pinv = S["pinv"](*m)
     assert np.abs(tp).max() < 1e3
     np.testing.assert_allclose(pinv.tau, tp, rtol=0, atol=1e-10)
-    np.testing.assert_allclose(qp.tau, tp, rtol=0, atol=1e-9)
-    assert eq_error(Ga, b, qp.tau) < 1e-9
-    assert qp.status == "optimal" and not qp.active.any()
     assert abs(pinv.internal) < 1e-12
+    calls = SOLVER.solver_calls
+    for qp in (WIDE["qp"](*m), SOLVER(*m)):
+        np.testing.assert_allclose(qp.tau, tp, rtol=0, atol=1e-9)
+        assert eq_error(Ga, b, qp.tau) < 1e-9
+        assert qp.status == "optimal" and not qp.active.any()
+    assert SOLVER.solver_calls == calls + 1 and WIDE["qp"].solver_calls == 0
 
 
 @PROPERTY
