@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import warnings
 from collections.abc import Sequence
@@ -30,6 +29,7 @@ from typing import Any
 import numpy as np
 
 import gpm
+from gpm._json import jsonable
 
 
 def _progress(msg: str) -> None:
@@ -38,26 +38,9 @@ def _progress(msg: str) -> None:
 
 def _emit(obj: dict, as_json: bool, text: str) -> None:
     if as_json:
-        print(json.dumps(_jsonable(obj), allow_nan=False))
+        print(json.dumps(jsonable(obj), allow_nan=False))
     else:
         print(text)
-
-
-def _jsonable(x: Any) -> Any:
-    """Plain JSON values: arrays to lists, numpy scalars to Python, nan/inf to null (strict JSON)."""
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, np.generic):
-        return _jsonable(x.item())
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if x is None or isinstance(x, str | int | bool):
-        return x
-    raise TypeError(f"not JSON serialisable: {type(x).__name__}")
 
 
 def _nominal(args: argparse.Namespace) -> Any:

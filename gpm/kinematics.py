@@ -82,6 +82,18 @@ def elbows(params: RobotParams, theta_a: np.ndarray) -> np.ndarray:
     return base[None] + params.length * e
 
 
+def tips(params: RobotParams, theta: np.ndarray) -> np.ndarray:
+    """Chain ends O_i = A_i + l e(ta_i) + l e(tb_i) (eq 4), (N, 3, 2) [m] for theta (N, 6)."""
+    e = np.stack([np.cos(theta[:, 3:]), np.sin(theta[:, 3:])], axis=-1)
+    return elbows(params, theta[:, :3]) + params.length * e
+
+
+def loop_residual(params: RobotParams, theta: np.ndarray) -> np.ndarray:
+    """H(theta) (N, 4) [m], eq 18: O_1 - O_2 and O_1 - O_3, zero on the closed mechanism."""
+    o = tips(params, theta)
+    return np.concatenate([o[:, 0] - o[:, 1], o[:, 0] - o[:, 2]], axis=1)
+
+
 def chain_sines(theta: np.ndarray) -> np.ndarray:
     """sin(tb_i - ta_i) (N, 3): det J_i / l^2, zero at a chain's inverse singularity."""
     return np.sin(theta[:, 3:] - theta[:, :3])

@@ -75,9 +75,9 @@ def test_errors_exit_2_with_the_message(capsys, tmp_path):
 
 
 def test_jsonable_is_strict_json():
-    from gpm.cli import _jsonable
+    from gpm._json import jsonable
 
     obj = {"a": np.array([1.0, np.nan]), "b": (np.float64(2.5), math.inf), 3: np.int64(4)}
-    assert json.dumps(_jsonable(obj), allow_nan=False) == '{"a": [1.0, null], "b": [2.5, null], "3": 4}'
+    assert json.dumps(jsonable(obj), allow_nan=False) == '{"a": [1.0, null], "b": [2.5, null], "3": 4}'
     with pytest.raises(TypeError, match="not JSON serialisable: object"):
-        _jsonable(object())
+        jsonable(object())

@@ -1,0 +1,158 @@
+"""The plant's integrator: constrained forward dynamics of the closed chain, stepped in time.
+
+Integration: plant step ``dt`` [s], a divisor of the board's control period (2 ms);
+zero-order hold of the commands over each period. ``integrator``: "euler" is semi-implicit
+(symplectic) Euler, v += dt a(q, v); q += dt v, one ``pin.constraintDynamics`` per step, first
+order; "rk4" is classical Runge-Kutta (4 solves per step), for reference accuracy and energy.
+
+Drift control: Baumgarte stabilization (Baumgarte 1972) on the two loop closures, in the
+constraint-acceleration equation A a + dA v = -Kp H - Kd A v (eq 18 differentiated twice).
+Default gains Kp = 1/dt^2, Kd = 1/dt make the linearized closure error of semi-implicit Euler
+deadbeat (both eigenvalues of [[1 - Kp dt^2, dt (1 - Kd dt)], [-Kp dt, 1 - Kd dt]] vanish):
+the error never accumulates and stays at one step's local error, |H| ~ dt^2 |dA v| / 2
+(measured at 0.5 ms: 6e-8 m on the 0.2 m/s circle, 3.5e-7 m on the 0.5 m/s presets, against
+1e-3 m without drift control); with "rk4" (gentler default gains) |H| stays below 1e-10 m.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.blas import daxpy
+
+from gpm.errors import ParameterError
+from gpm.plant import PlantParams
+
+if TYPE_CHECKING:
+    from gpm.robot import Robot
+
+
+def pin_indices(T: np.ndarray) -> tuple[list[int], list[int]]:
+    """(ia, ib): q = T theta holds active angle ta_i at q[ia[i]] and elbow i's relative angle
+    tb_i - ta_i at q[ib[i]] (:mod:`gpm.robot`)."""
+    ia = [int(np.flatnonzero((T[:, i] == 1) & (T[:, 3 + i] == 0))[0]) for i in range(3)]
+    ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
+    return ia, ib
+
+
+def check_friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> None:
+    """:class:`ParameterError` unless dt lambda_max(S^1/2 K_q S^1/2) < 1 at theta [rad], the
+    condition for explicit friction to be monotone (no chatter).
+
+    K = M^-1 - M^-1 A^T (A M^-1 A^T)^-1 A M^-1 is the constrained inverse inertia (a = K tau on
+    the constraint manifold, eqs 15 and 20), K_q = T K T^T in Pinocchio coordinates, S the
+    diagonal of friction slopes on q (active angles, elbows' relative angles).
+    """
+    Minv = np.linalg.inv(robot.mass_matrix(theta))
+    A = robot.constraint_jacobian(theta)
+    Kq = robot.T @ (Minv - Minv @ A.T @ np.linalg.solve(A @ Minv @ A.T, A @ Minv)) @ robot.T.T
+    slopes = plant.friction_slopes()
+    s = np.zeros(6)
+    ia, ib = pin_indices(robot.T)
+    s[ia], s[ib] = slopes[:3], slopes[3:]
+    r = np.sqrt(s)
+    stiffness = plant.dt * float(np.max(np.linalg.eigvalsh(r[:, None] * Kq * r[None, :])))
+    if stiffness >= 1.0:
+        raise ParameterError(
+            f"friction too stiff for the explicit plant step: dt * lambda_max = {stiffness:.3g} >= 1 "
+            f"(dt={plant.dt} s, steepest slope {slopes.max():.4g} N m s/rad); raise "
+            f"coulomb_velocity={plant.coulomb_velocity} rad/s or lower dt"
+        )
+
+
+class Integrator:
+    """The plant's dynamics for one run (module docstring): Pinocchio buffers of its own, copies
+    of the loop closures that carry the Baumgarte gains (the robot's models stay untouched), and
+    ``advance(q, v, tm, tau) -> (q, v, friction)``, one control period under held motor torques
+    tm (3,) [N m], friction [N m] at the period's start; q, v in Pinocchio coordinates."""
+
+    def __init__(self, robot: Robot, plant: PlantParams) -> None:
+        self.model = robot.model
+        self.data = robot.model.createData()
+        kp, kd = plant.baumgarte_gains
+        self.cmodels = pin.StdVec_RigidConstraintModel()
+        self.cdatas = pin.StdVec_RigidConstraintData()
+        for cm in robot.constraint_models:
+            c = pin.RigidConstraintModel(cm)
+            c.setBaumgarteCorrectorParameters(pin.BaumgarteCorrectorParameters(kp, kd))
+            self.cmodels.append(c)
+        for c in self.cmodels:
+            self.cdatas.append(c.createData())
+        pin.initConstraintDynamics(self.model, self.data, self.cmodels, self.cdatas)
+        ps = robot.prox_settings  # a copy: the solver writes its iteration counts into it
+        self.prox = pin.ProximalSettings(ps.absolute_accuracy, ps.relative_accuracy, ps.mu, ps.max_iter)
+        # a torque tau_a on ta_i (tb_i free) is tau_q[ia[i]] = tau_a, tau_q[ib[i]] = 0 (tau = T^T tau_q)
+        self.ia, self.ib = pin_indices(robot.T)
+        self.plant = plant
+        b = plant.board
+        f = plant.friction
+        self.d = b.to_torque(f.d).tolist()  # [N m]
+        self.fs = b.to_torque(f.fs).tolist()  # [N m]
+        self.fv = b.to_torque(f.fv).tolist()  # [N m s/rad]
+        self.cp = list(plant.passive_viscous)
+        vc = plant.coulomb_velocity
+        self.advance = self._advance_euler if plant.integrator == "euler" else self._advance_rk4
+        self._hot = (  # everything the Euler loop reads, bound once
+            pin.constraintDynamics, self.model, self.data, self.cmodels, self.cdatas, self.prox,
+            plant.dt, plant.substeps, vc, 1.0 / vc, *self.ia, *self.ib,
+            *self.d, *self.fs, *self.fv, *self.cp, max(self.cp) > 0,
+        )  # fmt: skip
+
+    def accel(self, q: np.ndarray, v: np.ndarray, tm: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """a (6,) [rad/s^2] under motor torques tm (3,) [N m] and friction at v (generic path)."""
+        plant = self.plant
+        va = v[self.ia]
+        tau[self.ia] = tm - plant.friction_torque(va)
+        tau[self.ib] = -np.asarray(self.cp) * v[self.ib]
+        return pin.constraintDynamics(self.model, self.data, q, v, tau, self.cmodels, self.cdatas, self.prox)
+
+    def _advance_euler(self, q: np.ndarray, v: np.ndarray, tm: tuple, tau: np.ndarray) -> tuple:
+        """One control period of semi-implicit Euler: v += dt a(q, v); q += dt v.
+
+        Friction (eq 23, regularized) is evaluated on scalars at every step. Returns (q, v, the
+        friction [N m] at the start of the period). Hot loop: the updates are BLAS daxpy calls
+        (y += dt x, in place on contiguous arrays: 0.25 us against 1.4 us for four ufuncs).
+        """
+        (cd, model, data, cms, cds, prox, dt, nsub, vc, ivc, i0, i1, i2, j0, j1, j2, d0, d1, d2,
+         s0, s1, s2, w0, w1, w2, c0, c1, c2, damped) = self._hot  # fmt: skip
+        b0, b1, b2 = tm[0] - d0, tm[1] - d1, tm[2] - d2
+        first = None
+        for _ in range(nsub):
+            vl = v.tolist()
+            x0, x1, x2 = vl[i0], vl[i1], vl[i2]
+            # eq 23 / k with sign() regularized to clip(x / v_c, -1, 1)
+            f0 = s0 * (x0 * ivc if -vc < x0 < vc else (1.0 if x0 > 0.0 else -1.0)) + w0 * x0
+            f1 = s1 * (x1 * ivc if -vc < x1 < vc else (1.0 if x1 > 0.0 else -1.0)) + w1 * x1
+            f2 = s2 * (x2 * ivc if -vc < x2 < vc else (1.0 if x2 > 0.0 else -1.0)) + w2 * x2
+            tau[i0] = b0 - f0
+            tau[i1] = b1 - f1
+            tau[i2] = b2 - f2
+            if damped:
+                tau[j0] = -c0 * vl[j0]
+                tau[j1] = -c1 * vl[j1]
+                tau[j2] = -c2 * vl[j2]
+            if first is None:
+                first = (d0 + f0, d1 + f1, d2 + f2)
+            v = daxpy(cd(model, data, q, v, tau, cms, cds, prox), v, a=dt)
+            q = daxpy(v, q, a=dt)
+        return q, v, first
+
+    def _advance_rk4(self, q: np.ndarray, v: np.ndarray, tm: tuple, tau: np.ndarray) -> tuple:
+        """One control period of classical RK4 on (q, v), in place; returns (q, v, the friction
+        [N m] at the start of the period)."""
+        dt = self.plant.dt
+        tm = np.asarray(tm)
+        first = self.plant.friction_torque(v[self.ia])
+        for _ in range(self.plant.substeps):
+            a1 = self.accel(q, v, tm, tau)
+            v2 = v + 0.5 * dt * a1
+            a2 = self.accel(q + 0.5 * dt * v, v2, tm, tau)
+            v3 = v + 0.5 * dt * a2
+            a3 = self.accel(q + 0.5 * dt * v2, v3, tm, tau)
+            v4 = v + dt * a3
+            a4 = self.accel(q + dt * v3, v4, tm, tau)
+            q += (dt / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
+            v += (dt / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return q, v, first
