@@ -51,6 +51,64 @@ def test_distribute_json_keys(capsys):
     np.testing.assert_allclose(rows["qp"]["rms_torque_nm"], rows["pinv"]["rms_torque_nm"], rtol=1e-6)
 
 
+@pytest.fixture(scope="module")
+def reproduced() -> dict:
+    """``gpm reproduce --json --no-figures`` once (about 10 s): the main job's JSON contract."""
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(io.StringIO()):
+        assert main(["reproduce", "--json", "--no-figures"]) == 0
+    return json.loads(buf.getvalue())
+
+
+def test_reproduce_json_tracking_holds_the_four_experiments_and_the_papers_order(reproduced):
+    rows = {(r["trajectory"], r["speed"], r["controller"]): r["rmse_mm"] for r in reproduced["tracking"]}
+    experiments = [("line", 0.2), ("line", 0.5), ("circle", 0.2), ("circle", 0.5)]
+    assert set(rows) == {(*e, c) for e in experiments for c in ("pd", "apd", "apd-qp")}
+    for e in experiments:
+        pd, apd, qp = (rows[(*e, c)] for c in ("pd", "apd", "apd-qp"))
+        # Tables 3-4: the augmented PD beats the PD; the exact QP feed-forward is not worse than eq 32
+        assert 0.0 < qp <= apd * 1.0001 and apd < pd
+    # the paper's PD errors are 0.71-1.22 mm; with the same gains the simulated PD is within 2x
+    paper_pd = {
+        ("line", 0.2): 0.7140,
+        ("line", 0.5): 1.1011,
+        ("circle", 0.2): 0.7210,
+        ("circle", 0.5): 1.2189,
+    }
+    for e, ref in paper_pd.items():
+        assert 0.5 * ref < rows[(*e, "pd")] < 2.0 * ref
+
+
+def test_reproduce_json_distribution_rows(reproduced):
+    rows = {r["strategy"]: r for r in reproduced["distribution"]}
+    assert {"paper", "pinv", "qp", "preload", "minmax"} <= set(rows)
+    for r in rows.values():
+        assert len(r["rms_torque_nm"]) == 3 and len(r["peak_torque_nm"]) == 3
+        assert r["max_residual_nm"] >= 0.0
+    # eq 32 misses the exact feed-forward equation; the exact strategies satisfy it
+    assert rows["paper"]["max_residual_nm"] > 1e-3
+    for name in ("pinv", "qp", "preload", "minmax"):
+        assert rows[name]["max_residual_nm"] < 1e-9
+    # minimum norm: no strategy that satisfies the equation has a smaller sum of squares
+    energy = {k: sum(x * x for x in r["rms_torque_nm"]) for k, r in rows.items()}
+    assert all(energy["pinv"] <= energy[k] * (1 + 1e-9) for k in ("qp", "preload", "minmax"))
+
+
+@pytest.mark.parametrize("key", ["identification", "identification_excitation"])
+def test_reproduce_json_identification_against_the_truth(reproduced, key):
+    ident = reproduced[key]
+    truth = ident["truth"]
+    assert truth["k"] == 1481.6 and truth["fv"] == [1425.5, 2363.1, 1947.0]  # Table 2
+    est = ident["paper_method"]
+    assert est["k"] == pytest.approx(truth["k"], rel=0.02)
+    np.testing.assert_allclose(est["fv"], truth["fv"], rtol=0.02)
+    np.testing.assert_allclose(est["fs"], truth["fs"], rtol=0.05)
+    np.testing.assert_allclose(est["d"], truth["d"], rtol=0.05)
+
+
 def test_identify_from_a_log_file_equals_the_library(capsys, tmp_path):
     robot = gpm.Robot()
     traj = gpm.preset("circle-0.2")
