@@ -12,6 +12,7 @@
 
 from controllers.compare import Comparison, StrategyStats, compare_distributions, rmse, tracking_error
 from controllers.distribution import (
+    SINGULAR_TOL,
     STATUSES,
     STRATEGIES,
     Distribution,
@@ -35,7 +36,8 @@ from controllers.feedforward import FeedForward, FeedForwardEquation
 from controllers.nominal import NOMINAL, PERFECT, NominalModel
 from controllers.pd import PAPER_GAINS, PD, AugmentedPD, PDGains
 from controllers.plots import plot_torque_panels, plot_torques, plot_tracking_errors, write_figures
-from controllers.qp import PreloadDistribution, QPDistribution
+from controllers.preload import PreloadDistribution
+from controllers.qp import QPDistribution
 from controllers.reference import JointReference
 from controllers.reproduce import Reproduction, reproduce
 
@@ -47,6 +49,7 @@ __all__ = [
     "PAPER_RMSE_MM",
     "PD",
     "PERFECT",
+    "SINGULAR_TOL",
     "STATUSES",
     "STRATEGIES",
     "AugmentedPD",

@@ -117,10 +117,11 @@ class Comparison(NamedTuple):
         rows = [head]
         for s in self.stats.values():
             st = ", ".join(f"{k} {v}" for k, v in sorted(s.statuses.items()))
+            rmse_mm = f"{s.rmse * 1e3:.4f}" if math.isfinite(s.rmse) else "-"
             rows.append(
                 f"{s.name:<10} {s.rms[0]:8.4f} {s.rms[1]:8.4f} {s.rms[2]:8.4f} {s.peak.max():7.3f} "
                 f"{s.energy:10.4f} {s.max_residual:9.2e} {s.violations:5d} {s.internal_rms:8.4f} "
-                f"{s.solve_time_median * 1e6:8.1f} {s.rmse * 1e3:8.4f}  {st}"
+                f"{s.solve_time_median * 1e6:8.1f} {rmse_mm:>8}  {st}"
             )
         return "\n".join(rows)
 

@@ -2,28 +2,37 @@
 
 Every strategy solves, or approximates, equation (FF) of :mod:`controllers.feedforward`,
 G_a^T tau_a = b, whose solutions are the line tau_a = tau_p + s n (s: internal force along the
-unit null-space direction n, oriented for tension of the distal links). One interface: a strategy
+unit null-space direction n, oriented as in :mod:`controllers.feedforward`). One interface: a strategy
 is called with the desired pose and motion (theta, dtheta, ddtheta (6,) each, and the time t [s])
 and returns a :class:`DistributionResult`. Strategies:
 
 - ``paper``: eq 32 + eq 33, D_a + f_a (drops the passive rows and the constraint force);
 - ``pinv``: tau_p, the minimum 2-norm solution (closed form);
 - ``qp``: min tau^T W tau with motor limits and an optional torque-rate limit (proxsuite);
-- ``preload``: ``qp`` plus |tau_i| >= margin by an antagonistic internal force (Mueller 2005);
+- ``preload``: ``qp`` plus |tau_i| >= margin by an antagonistic internal force (Mueller 2005;
+  :mod:`controllers.preload`);
 - ``minmax``: min max_i |tau_i| within the motor limits (exact, on the line).
 
 Constraints are hard (motor limits, a failed motor held at zero torque) or soft (rate limit,
-preload). Fallback, always reported in ``status``: when the soft constraints leave no solution of
-FF, they are dropped ("relaxed"); when even the hard ones leave none, the torque within the hard
-bounds closest to FF in least squares is applied ("infeasible", with its residual), since a motor
-cannot exceed its limit anyway; a failed motor whose two remaining chains are at a direct
-singularity (n_j = 0: their distal links parallel) cannot follow every motion ("singular", same
-fallback). A strategy never returns a torque outside the hard bounds without saying so.
+preload). Fallback, always reported in ``status``: a preload whose margins are met only in part
+says so ("partial", with the per-motor mask ``preloaded``); when the soft constraints leave no
+solution of FF, they are dropped ("relaxed"); when even the hard ones leave none, the torque
+within the hard bounds closest to FF in least squares is applied ("infeasible", with its
+residual), since a motor cannot exceed its limit anyway.
+
+Failed motor j and singularity. The two remaining motors then have the unique solution of FF
+with tau_j = 0, tau = tau_p - (tau_p,j / n_j) n, of norm sqrt(|tau_p|^2 + (tau_p,j / n_j)^2)
+(tau_p is orthogonal to n): up to sqrt(1 + 1 / n_j^2) times the minimum-norm torque of all three
+motors. n_j is the 2x2 minor of the two remaining rows of G_a over the norm of all three minors
+(n is their cross product), so |n_j| -> 0 at the direct singularity of the remaining two-chain
+mechanism (its distal links parallel). Where |n_j| < ``singular_tol`` (default 1e-2: an
+amplification of up to 100) the sample is reported "singular" and the least-squares torque
+within the hard bounds is applied (exact where it fits within them). A strategy never returns a
+torque outside the hard bounds without saying so.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from typing import NamedTuple
@@ -31,6 +40,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from controllers.fallback import least_squares_within
 from controllers.feedforward import FeedForward, FeedForwardEquation
 from gpm import Robot
 from gpm.board import Board, Friction
@@ -41,14 +51,22 @@ COMMAND_LIMIT = 32767.0
 
 OPTIMAL = "optimal"
 APPROXIMATE = "approximate"
+PARTIAL = "partial"
 RELAXED = "relaxed"
 INFEASIBLE = "infeasible"
 SINGULAR = "singular"
 NOT_CONVERGED = "not_converged"
-STATUSES = (OPTIMAL, APPROXIMATE, RELAXED, INFEASIBLE, SINGULAR, NOT_CONVERGED)
-"""Result statuses: solved; eq 32 (not meant to solve FF); soft constraints dropped; no torque
-within the hard bounds (least-squares fallback); failed motor at a singularity (same fallback);
-solver stopped early (exact 1-D solution on the line applied instead)."""
+STATUSES = (OPTIMAL, APPROXIMATE, PARTIAL, RELAXED, INFEASIBLE, SINGULAR, NOT_CONVERGED)
+"""Result statuses: solved; eq 32 (not meant to solve FF); FF and every hard and rate bound met,
+some preload margin not (``DistributionResult.preloaded``); soft constraints dropped; no torque
+within the hard bounds (least-squares fallback); failed motor near the singularity of the two
+remaining chains (|n_j| < singular_tol, same fallback); solver stopped early (exact 1-D solution
+on the line applied instead)."""
+
+SINGULAR_TOL = 1e-2
+"""Default ``singular_tol``: a failed motor j's two remaining chains count as singular where
+|n_j| < 1e-2, i.e. where they may need up to sqrt(1 + 1/n_j^2) > 100 times the minimum-norm
+torque of the three motors (module docstring)."""
 
 
 class DistributionResult(NamedTuple):
@@ -60,9 +78,14 @@ class DistributionResult(NamedTuple):
         active: Per motor -1 at its lower bound, +1 at its upper bound, 0 free (3,).
         status: One of :data:`STATUSES`.
         solve_time: Wall time of the distribution (solver included) [s].
-        internal: Internal-force level s = n . tau [N m] (0 for ``pinv``; > 0 pulls the links).
+        internal: Internal-force level s = n . tau [N m] (0 for ``pinv``). s > 0 puts the three
+            distal links in tension where their directions positively span the plane (O inside the
+            triangle of the elbows B_i); elsewhere one of them is compressed
+            (:mod:`controllers.feedforward`).
         lower: Lower bounds enforced on tau (3,) [N m].
         upper: Upper bounds enforced on tau (3,) [N m].
+        preloaded: ``preload`` only: per motor, True where its full margin is met,
+            sign(n_i) tau_i >= margin_i (3,) bool; None for the other strategies.
     """
 
     tau: np.ndarray
@@ -73,6 +96,7 @@ class DistributionResult(NamedTuple):
     internal: float
     lower: np.ndarray
     upper: np.ndarray
+    preloaded: np.ndarray | None = None
 
     def feasible(self, atol: float = 1e-6, bound_tol: float = 1e-8) -> bool:
         """True if tau satisfies FF within ``atol`` [N m] and lies within the bounds (+/- bound_tol)."""
@@ -106,7 +130,7 @@ class MotorFailure(NamedTuple):
 
 def _limit(limit: npt.ArrayLike | None, board: Board) -> np.ndarray:
     if limit is None:
-        return np.full(3, COMMAND_LIMIT / board.k)
+        return np.full(3, float(board.to_torque(COMMAND_LIMIT)))
     lim = np.broadcast_to(np.asarray(limit, dtype=float), (3,)).copy()
     if not np.all(np.isfinite(lim) & (lim > 0)):
         raise InputError(f"limit={limit!r} N m must be finite and > 0 (scalar or 3 values)")
@@ -122,35 +146,6 @@ def active_set(tau: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float
         ],
         dtype=np.int8,
     )
-
-
-def least_squares_within(
-    eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray, W: np.ndarray
-) -> np.ndarray:
-    """The torque within [lower, upper] closest to FF: min |G_a^T tau - b|^2 + eps tau^T W tau.
-
-    The fallback when no torque within the bounds satisfies FF. eps = 1e-9 trace(G_a G_a^T) / 3
-    only picks a unique point where the least-squares minimizer is not unique. Solved exactly by
-    enumerating the 27 active sets of the 3 box constraints (each motor free, at its lower or at
-    its upper bound): the optimum of this strictly convex QP is the feasible candidate of least
-    cost. Off the hot path (~0.3 ms).
-    """
-    GG = eq.Ga @ eq.Ga.T
-    H = GG + 1e-9 * np.trace(GG) / 3.0 * W
-    g = -(eq.Ga @ eq.b)
-    best, best_cost = np.clip(eq.tau_p, lower, upper), math.inf
-    for pattern in itertools.product((0, -1, 1), repeat=3):
-        x = np.where(np.array(pattern) < 0, lower, upper)
-        free = [i for i in range(3) if pattern[i] == 0]
-        if free:
-            fixed = [i for i in range(3) if pattern[i] != 0]
-            rhs = -g[free] - H[np.ix_(free, fixed)] @ x[fixed]
-            x[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
-        if np.all(x >= lower - 1e-12) and np.all(x <= upper + 1e-12):
-            cost = 0.5 * x @ H @ x + g @ x
-            if cost < best_cost:
-                best, best_cost = np.clip(x, lower, upper), cost
-    return best
 
 
 def _frozen(x: np.ndarray) -> np.ndarray:
@@ -169,7 +164,8 @@ class Distribution:
         limit: Motor torque limits [N m], scalar or (3,); default 32767 counts / k = 22.1 N m.
         failure: A motor forced to zero torque from a time on (strategies that honour it).
         weights: W of the cost tau^T W tau, (3,) diagonal or (3, 3) symmetric positive definite.
-        singular_tol: A failed motor j's sub-mechanism counts as singular where |n_j| < this.
+        singular_tol: A failed motor j's two remaining chains count as singular where |n_j| < this
+            (module docstring; default :data:`SINGULAR_TOL`).
     """
 
     name = "base"
@@ -184,7 +180,7 @@ class Distribution:
         limit: npt.ArrayLike | None = None,
         failure: MotorFailure | None = None,
         weights: npt.ArrayLike | None = None,
-        singular_tol: float = 1e-6,
+        singular_tol: float = SINGULAR_TOL,
     ) -> None:
         self.feedforward = FeedForward(robot, board, friction)
         self.board = self.feedforward.board
@@ -203,6 +199,8 @@ class Distribution:
         if W.shape != (3, 3) or not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() <= 0:
             raise InputError(f"weights={weights!r} must be 3 positive values or a 3x3 SPD matrix")
         self.W = W
+        if not 0.0 <= singular_tol < 1.0:
+            raise InputError(f"singular_tol={singular_tol!r} must be a |n_j| threshold in [0, 1)")
         self.singular_tol = float(singular_tol)
         # the hard bounds, built once (read-only: results share them)
         lo, hi = -self.limit, self.limit.copy()
@@ -272,7 +270,8 @@ def make_distribution(
 ) -> Distribution:
     """A strategy by name (one of :data:`STRATEGIES`), options passed to its constructor."""
     from controllers.explicit import MinMaxDistribution, PaperDistribution, PinvDistribution
-    from controllers.qp import PreloadDistribution, QPDistribution
+    from controllers.preload import PreloadDistribution
+    from controllers.qp import QPDistribution
 
     classes = {
         "paper": PaperDistribution,

@@ -20,8 +20,14 @@ Null space in closed form. Row i of G_a is g_i = e(tb_i) / (l sin(tb_i - ta_i)),
 e(t3) sin(t2 - t1) = 0 gives n_i ~ sin(tb_i - ta_i) c_i with c_i = sin(tb_k - tb_j), (i, j, k)
 cyclic. The force that chain i's torque n_i applies on the end-effector, n_i g_i ~ c_i e(tb_i),
 points from the elbow B_i to O when c_i > 0 (distal link Lb_i in compression) and back to B_i
-when c_i < 0 (tension). n is oriented for tension, sum_i c_i < 0, so that a positive internal
-force s > 0 pulls the three distal links (a sign convention used by the preload strategy).
+when c_i < 0 (tension). Since sum_i c_i e(tb_i) = 0, the three c_i have one sign exactly when
+the distal-link directions e(tb_i) positively span the plane, i.e. when O is inside the triangle
+of the elbows B_1 B_2 B_3; outside it one c_i has the other sign (c_i changes sign where O
+crosses the line B_j B_k, the distal links j and k parallel). n is oriented by sum_i c_i < 0:
+a positive internal force s > 0 then pulls all three distal links when O is inside the elbow
+triangle, and otherwise pulls two of them while compressing the third (313 of the 3425 samples
+of circle-0.2, around the three sign changes of n_3). The preload uses this orientation
+(:mod:`controllers.preload`).
 """
 
 from __future__ import annotations
@@ -46,7 +52,7 @@ class FeedForwardEquation(NamedTuple):
     Attributes:
         Ga: Active rows of the velocity map G (3, 2) [rad/m].
         b: Right-hand side G^T D + G_a^T f_a (2,) [N] (a force at the end-effector).
-        n: Unit internal-force direction (3,), G_a^T n = 0, oriented for tension (module doc).
+        n: Unit internal-force direction (3,), G_a^T n = 0, oriented by sum c_i < 0 (module doc).
         D: M ddtheta + C dtheta of the open chains (6,) [N m] (eq 32 uses D[:3]).
         friction: Nominal friction f_a of eq 33 at the desired velocity (3,) [N m].
         tau_p: Minimum 2-norm solution G_a (G_a^T G_a)^-1 b (3,) [N m], orthogonal to n.
@@ -127,10 +133,10 @@ class FeedForward:
         ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
         self._idx = (*ia, *ib)
         self._l = float(robot.params.length)
-        k = self.board.k
-        self._fd = np.asarray(self.friction_model.d) / k  # [N m]
-        self._fs = np.asarray(self.friction_model.fs) / k  # [N m]
-        self._fv = np.asarray(self.friction_model.fv) / k  # [N m s/rad]
+        to_torque = self.board.to_torque  # Table 2 [counts], [counts/(rad/s)] -> [N m], [N m s/rad]
+        self._fd = to_torque(self.friction_model.d)  # [N m]
+        self._fs = to_torque(self.friction_model.fs)  # [N m]
+        self._fv = to_torque(self.friction_model.fv)  # [N m s/rad]
         self._fric = (*self._fd.tolist(), *self._fs.tolist(), *self._fv.tolist())
 
     def inverse_dynamics(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
@@ -197,7 +203,7 @@ class FeedForward:
         q1, q2, q3 = p1 * i1, p2 * i2, p3 * i3
         bx = cb1 * w1 + cb2 * w2 + cb3 * w3 - (cos(ta1) * q1 + cos(ta2) * q2 + cos(ta3) * q3)
         by = sb1 * w1 + sb2 * w2 + sb3 * w3 - (sin(ta1) * q1 + sin(ta2) * q2 + sin(ta3) * q3)
-        # n_i ~ s_i c_i, c_i = sin(tb_k - tb_j), (i, j, k) cyclic; oriented for tension, sum c_i < 0
+        # n_i ~ s_i c_i, c_i = sin(tb_k - tb_j), (i, j, k) cyclic; oriented by sum c_i < 0 (module doc)
         c1, c2, c3 = sin(tb3 - tb2), sin(tb1 - tb3), sin(tb2 - tb1)
         n1, n2, n3 = s1 * c1, s2 * c2, s3 * c3
         scale = (-1.0 if c1 + c2 + c3 > 0.0 else 1.0) / math.sqrt(n1 * n1 + n2 * n2 + n3 * n3)

@@ -12,8 +12,8 @@ half-period lag and a mechanism exactly on the desired samples gets de = 0 (zero
 PD torque). ``derivative="velocity"`` takes de_k = dta_hat_k period - (ta_k - ta_{k-1}), the
 desired velocity of the reference (Figs. 3-4 feed dtheta_d) minus the encoder difference: its
 two terms are sampled half a period apart, a bias of about ddta_hat period^2 / 2 per sample even
-on perfect tracking. Both scale the difference by period / (t_k - t_{k-1}) and take the
-measured difference as zero at the first sample after :meth:`reset`.
+on perfect tracking. Both scale the difference by period / (t_k - t_{k-1}), and both give
+de = 0 at the first sample after :meth:`reset` (no previous reading: the command is Kp e).
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
-"""Minimum-torque distribution by quadratic programming (proxsuite), and its antagonistic preload.
+"""Minimum-torque distribution by quadratic programming (proxsuite).
 
     min_tau  tau^T W tau   s.t.  G_a^T tau = b   (FF),   lower <= tau <= upper           (QP)
 
 The bounds hold the motor limits and a failed motor's zero torque (hard), intersected with an
-optional torque-rate limit |tau - tau_prev| <= rate dt and, for the preload, the margins
-sigma_i tau_i >= margin_i (soft). All are box constraints of one proxsuite dense QP
+optional torque-rate limit |tau - tau_prev| <= rate dt (soft; the preload margins of
+:mod:`controllers.preload` are soft bounds too). All are box constraints of one proxsuite dense QP
 (``box_constraints=True``), built once and warm-started from the previous sample
 (``update`` + ``solve``). Before solving, the feasible range of the internal force s on the
 solution line is computed exactly (:meth:`FeedForwardEquation.interval`), so that an
@@ -36,6 +36,7 @@ from controllers.distribution import (
     OPTIMAL,
     RELAXED,
     SINGULAR,
+    SINGULAR_TOL,
     Distribution,
     DistributionResult,
     MotorFailure,
@@ -77,7 +78,7 @@ class QPDistribution(Distribution):
         limit: npt.ArrayLike | None = None,
         failure: MotorFailure | None = None,
         weights: npt.ArrayLike | None = None,
-        singular_tol: float = 1e-6,
+        singular_tol: float = SINGULAR_TOL,
         rate_limit: npt.ArrayLike | None = None,
         eps_abs: float = 1e-11,
         max_iter: int = 200,
@@ -122,10 +123,11 @@ class QPDistribution(Distribution):
         self._tau_prev: np.ndarray | None = None
         self._t_prev = -math.inf
 
-    def soft_bounds(
-        self, eq: FeedForwardEquation, t: float, lower: np.ndarray, upper: np.ndarray, failed: int | None
+    def rate_bounds(
+        self, t: float, lower: np.ndarray, upper: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray] | None:
-        """Hard bounds intersected with the rate limit (None if there are no soft bounds)."""
+        """Hard bounds intersected with the rate limit |tau - tau_prev| <= rate (t - t_prev)
+        (None without a rate limit or a previous sample)."""
         if self.rate_limit is None or self._tau_prev is None or not t > self._t_prev:
             return None
         step = self.rate_limit * (t - self._t_prev)
@@ -150,9 +152,13 @@ class QPDistribution(Distribution):
             qp.update(A=At, b=eq.b, l_box=lower, u_box=upper)
             self._boxes = (lower, upper)
         qp.solve()
-        if qp.results.info.status != _SOLVED:
-            self._ready = False  # the next sample starts cold rather than from a bad iterate
-            return None
+        if qp.results.info.status != _SOLVED:  # once more from a cold start
+            qp.init(self._H, self._g, At, eq.b, None, None, None, lower, upper)
+            self._boxes = (lower, upper)
+            qp.solve()
+            if qp.results.info.status != _SOLVED:
+                self._ready = False  # the next sample starts cold rather than from a bad iterate
+                return None
         return self.polish(eq, qp.results.x, lower, upper)
 
     @staticmethod
@@ -218,28 +224,41 @@ class QPDistribution(Distribution):
         t0 = time.perf_counter()
         lower, upper, failed = self.hard_bounds(t)
         if failed is not None and abs(eq.n[failed]) < self.singular_tol:
-            res = self.fallback(eq, lower, upper, SINGULAR, t0)
-            return self._remember(res, t)
+            return self._remember(self.fallback(eq, lower, upper, SINGULAR, t0), t)
         status = OPTIMAL
-        soft = self.soft_bounds(eq, t, lower, upper, failed)
-        if soft is None and self.screen:  # the usual sample: no soft bounds, none active
+        rated = self.rate_bounds(t, lower, upper)
+        if rated is None and self.screen:  # the usual sample: no rate limit, no bound active
             tau = self.interior_optimum(eq, lower, upper)
             if tau is not None:
                 return self._remember(self._interior(eq, tau, lower, upper, status, t0), t)
-        if soft is not None and self._feasible(eq, *soft):
-            lower, upper = soft
+        if rated is not None and self._feasible(eq, *rated):
+            lower, upper = rated
         else:
-            if soft is not None:
+            if rated is not None:
                 status = RELAXED
             if not self._feasible(eq, lower, upper):
                 return self._remember(self.fallback(eq, lower, upper, INFEASIBLE, t0), t)
-        tau = self.interior_optimum(eq, lower, upper) if self.screen and soft is not None else None
+        return self._remember(self.box_solution(eq, lower, upper, status, t0, rated is not None), t)
+
+    def box_solution(
+        self,
+        eq: FeedForwardEquation,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        status: str,
+        t0: float,
+        screen: bool = True,
+    ) -> DistributionResult:
+        """(QP) with these bounds (some solution of FF within them): the screened interior optimum
+        (if ``screen`` and :attr:`screen`), else proxsuite, else the exact line solution
+        ("not_converged")."""
+        tau = self.interior_optimum(eq, lower, upper) if self.screen and screen else None
         if tau is not None:
-            return self._remember(self._interior(eq, tau, lower, upper, status, t0), t)
+            return self._interior(eq, tau, lower, upper, status, t0)
         tau = self.qp_solve(eq, lower, upper)
         if tau is None:
             tau, status = self.line_solution(eq, *eq.interval(lower, upper)), NOT_CONVERGED
-        return self._remember(self.result(eq, tau, lower, upper, status, t0), t)
+        return self.result(eq, tau, lower, upper, status, t0)
 
     def _interior(
         self,
@@ -263,58 +282,3 @@ class QPDistribution(Distribution):
     def _remember(self, res: DistributionResult, t: float) -> DistributionResult:
         self._tau_prev, self._t_prev = res.tau, t
         return res
-
-
-class PreloadDistribution(QPDistribution):
-    """(QP) plus an antagonistic preload: every motor's torque at least ``margin`` away from zero.
-
-    Backlash avoidance (Mueller 2005): with the internal force along n (oriented so that s > 0
-    pulls the three distal links), motor i's torque is kept on the side sigma_i = sign(n_i):
-    sigma_i tau_i >= margin_i. This sign pattern is the one a large enough tension always reaches
-    (each constraint is then a lower bound on s), and it is continuous along a path as long as
-    n_i keeps its sign. Where |n_i| < ``min_null`` (two distal links nearly parallel, e.g. Lb1
-    and Lb2 near (0.167, 0.201) m on the paper's circle, where n_3 changes sign) the internal force
-    hardly moves motor i, its preload would cost a huge tension, and it is not enforced on that
-    motor at that sample. A failed motor is not preloaded. If the margins cannot be met within
-    the limits, the preload is dropped (status "relaxed").
-
-    Args:
-        margin: Smallest |tau_i| [N m], scalar or (3,).
-        min_null: Threshold on |n_i| below which motor i is not preloaded.
-        other arguments: see :class:`QPDistribution`.
-    """
-
-    name = "preload"
-
-    def __init__(
-        self,
-        robot: Robot,
-        board: Board | None = None,
-        friction: Friction | None = None,
-        *,
-        margin: npt.ArrayLike = 0.5,
-        min_null: float = 0.1,
-        **options: object,
-    ) -> None:
-        m = np.broadcast_to(np.asarray(margin, dtype=float), (3,)).copy()
-        if not np.all(np.isfinite(m) & (m >= 0)):
-            raise InputError(f"margin={margin!r} N m must be finite and >= 0")
-        if not 0.0 < min_null < 1.0:
-            raise InputError(f"min_null={min_null!r} must be in (0, 1) (|n| = 1)")
-        self.margin = m
-        self.min_null = float(min_null)
-        super().__init__(robot, board, friction, **options)
-
-    def soft_bounds(
-        self, eq: FeedForwardEquation, t: float, lower: np.ndarray, upper: np.ndarray, failed: int | None
-    ) -> tuple[np.ndarray, np.ndarray] | None:
-        rated = super().soft_bounds(eq, t, lower, upper, failed)
-        lo, hi = (lower.copy(), upper.copy()) if rated is None else rated
-        n = eq.n
-        for i in range(3):
-            if i != failed and abs(n[i]) >= self.min_null:
-                if n[i] > 0.0:
-                    lo[i] = max(lo[i], self.margin[i])
-                else:
-                    hi[i] = min(hi[i], -self.margin[i])
-        return lo, hi

@@ -135,31 +135,8 @@ def _identify_log(args: argparse.Namespace) -> tuple[dict, str]:
     """Both methods on a real (or saved) log: no truth to compare with."""
     import identification as ident
 
-    robot = gpm.Robot()
-    log = ident.RunLog.load(args.log)
-    samples = ident.from_log(log, robot, cutoff=args.cutoff)
-    paper = ident.identify_paper(robot, samples)
-    full = ident.identify_full(robot, samples)
-    friction = paper.friction()
-    obj = {
-        "log": str(args.log),
-        "samples": len(samples),
-        "paper_method": {
-            "k": paper.k,
-            "fv": list(friction.fv),
-            "fs": list(friction.fs),
-            "d": list(friction.d),
-            "condition_number": paper.cond,
-        },
-        "full_method": {
-            "k": full.k,
-            "estimate": dict(zip(full.names, full.x.tolist(), strict=True)),
-            "std": dict(zip(full.names, full.std.tolist(), strict=True)),
-            "condition_number": full.cond,
-        },
-    }
-    text = f"log {args.log}: {len(samples)} samples\n\n{paper.table()}\n\n{full.table()}"
-    return obj, text
+    report = ident.identify_log(ident.RunLog.load(args.log), cutoff=args.cutoff, source=str(args.log))
+    return report.as_dict(), report.table()
 
 
 def _identify_sim(args: argparse.Namespace, progress: Any) -> Any:

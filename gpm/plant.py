@@ -76,9 +76,10 @@ class PlantParams:
         encoder_noise: White noise on the angle before quantization [rad rms] (0: none).
         coulomb_velocity: Half-width v_c of the regularized sign() of eq 23 [rad/s].
         dt: Plant integration step [s]; the control period must be an integer multiple of it.
-        integrator: "euler" (semi-implicit, default, fast) or "rk4" (reference accuracy).
-        baumgarte: (Kp [1/s^2], Kd [1/s]) of the drift control; None for the deadbeat
-            (1/dt^2, 1/dt); (0, 0) switches it off.
+        integrator: "euler" (drift-kick-drift Verlet, first order, default, fast) or "rk4"
+            (reference accuracy); :mod:`gpm.integrator`.
+        baumgarte: (Kp [1/s^2], Kd [1/s]) of the drift control; None for the defaults of
+            :attr:`baumgarte_gains`; (0, 0) switches it off.
     """
 
     board: Board = field(default_factory=Board)
@@ -164,8 +165,9 @@ class PlantParams:
     @property
     def baumgarte_gains(self) -> tuple[float, float]:
         """(Kp [1/s^2], Kd [1/s]) of the drift control, unless given: deadbeat (1/dt^2, 1/dt) for
-        "euler"; for "rk4" the critically damped (w^2, 2 w), w = 0.01 / dt (20 rad/s at 0.5 ms),
-        since RK4's off-manifold stages make stiff gains a source of bias."""
+        "euler" (derivation in :mod:`gpm.integrator`); for "rk4" the critically damped
+        (w^2, 2 w), w = 0.01 / dt (20 rad/s at 0.5 ms), since RK4's off-manifold stages make
+        stiff gains a source of bias."""
         if self.baumgarte is not None:
             return self.baumgarte
         if self.integrator == "euler":

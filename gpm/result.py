@@ -41,7 +41,8 @@ class SimulationResult:
         dtheta: True joint velocities (N+1, 6) [rad/s].
         p: True end-effector point O, tip of chain 1 (N+1, 2) [m] (eq 4).
         theta_a_measured: Encoder readings given to the controller (N+1, 3) [rad].
-        command: Commands as returned by the controller (N+1, 3) [counts].
+        command: Commands as returned by the controller, before saturation (N+1, 3) [counts];
+            what the board output is :attr:`applied_command`.
         tau: Motor torques after saturation, held over [t_k, t_k+1) (N+1, 3) [N m].
         friction: Active-joint friction at t_k, eq 23 / k incl. zero drift (N+1, 3) [N m]:
             the joint receives tau - friction.
@@ -68,6 +69,16 @@ class SimulationResult:
     def duration(self) -> float:
         """Simulated time [s]."""
         return float(self.t[-1])
+
+    @property
+    def applied_command(self) -> np.ndarray:
+        """Commands the board output (N+1, 3) [counts]: clip(command, -limit, limit) with the
+        plant's ``command_limit`` (the DAC saturation), so that tau = applied_command / k
+        (eq 24). The last row (t_N) is computed but never applied (the run ends there)."""
+        lim = self.plant.command_limit
+        out = np.clip(self.command, -lim, lim)
+        out.flags.writeable = False
+        return out
 
     @property
     def max_constraint_residual(self) -> float:

@@ -12,9 +12,10 @@ computed and recorded but never applied (the run ends at t_N).
 The controller is any callable ``controller(t, theta_a) -> u`` (:class:`Controller`): gpm never
 imports the ``controllers`` package.
 
-Cost: the default semi-implicit Euler plant makes one ``constraintDynamics`` call (3-4 us) per
-0.5 ms step plus about 1.5 us of Python; the 6.85 s circle runs 55 to 70 times faster than real
-time with a cheap PD controller (one core, idle machine); "rk4" makes four calls per step (6x).
+Cost: the default "euler" plant (drift-kick-drift Verlet) makes one ``constraintDynamics`` call
+(3-4 us) per 0.5 ms step plus about 1.5 us of Python; the 6.85 s circle runs 55 to 70 times
+faster than real time with a cheap PD controller (one core, idle machine); "rk4" makes four
+calls per step (6x).
 """
 
 from __future__ import annotations
@@ -79,7 +80,11 @@ def simulate(
         WorkspaceError: p0 out of reach.
         SingularityError: initial pose at a chain singularity, or the run diverged (state no
             longer finite: a singularity was reached, or the torques are too large for dt).
-        ParameterError: the plant's friction is too stiff for its explicit step (see PlantParams).
+        ParameterError: the plant's friction is too stiff for its explicit step (see PlantParams),
+            checked at the initial pose only: dt lambda_max depends on the pose through the
+            constrained inverse inertia, and the check does not follow the run. With Table 2
+            friction and the default v_c, dt it measured at most 0.41 along the four presets and
+            0.61 over 300 random poses with every |sin(tb_i - ta_i)| >= 0.1, against the limit 1.
     """
     plant = PlantParams() if plant is None else plant
     if not isinstance(plant, PlantParams):

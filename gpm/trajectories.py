@@ -9,7 +9,9 @@ through a :class:`gpm.Robot` it gives theta, dtheta, ddtheta (eqs 1-4 and their 
 - :func:`circle`: constant tangential speed V on a circle. *Choice*: the start from rest (and the
   stop) is a smooth ramp of the tangential speed, v(t) = V (1 - cos(pi t / T_r)) / 2 over
   ``ramp`` = T_r seconds, so dp and ddp stay continuous (the peak tangential acceleration is
-  pi V / (2 T_r)); ``ramp=0`` is the jump to V (the reference then starts and ends moving).
+  pi V / (2 T_r)); ``ramp=0`` is the jump to V (the reference then starts and ends moving: every
+  sample moves at V, so the last one, at t_N >= T = arc / V, lies up to V h past the arc's end,
+  exactly at it when T falls on the grid).
   ``laps`` counts the whole arc, ramps included: an integer number of laps ends at the start.
 
 Presets (:data:`PRESETS`, :func:`preset`) are the four experiments of section 5.3. The paper
@@ -18,7 +20,9 @@ does not state the number of laps of its circles; its Figs. 7 and 8 span 0-6000 
 (Figs. 5 and 6 span 1000 and 400 ms for lines that last 1.11 and 0.47 s): 3 laps with 0.25 s
 ramps last 6.85 s and 2.89 s, our choice.
 
-After its end a trajectory holds its last point at rest (:meth:`Trajectory.sample`).
+After its end a trajectory holds its last point at rest (:meth:`Trajectory.sample`). The
+generators return a :class:`GeneratedTrajectory`, whose ``sample`` evaluates them exactly
+between the samples.
 
 The generators know no robot; a trajectory that leaves the workspace of a given robot is refused
 with :class:`gpm.WorkspaceError` by :func:`check_workspace`, which :meth:`Trajectory.joints`
@@ -93,23 +97,56 @@ class Trajectory(NamedTuple):
     def sample(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(p, dp, ddp) at time(s) t [s]: (2,) each for a scalar, (M, 2) for M times.
 
-        On the sample grid (within 1e-9 h) the samples themselves; between samples p by cubic
-        Hermite interpolation of (p, dp), dp by that of (dp, ddp), ddp linearly (errors O(h^4),
-        O(h^4), O(h^2) on smooth pieces). Before 0 the first point, after the end the last
-        point, both at rest (zero dp and ddp).
+        On the sample grid (within 1e-9 h) the samples themselves. Between samples, a trajectory
+        made by :func:`line` or :func:`circle` (a :class:`GeneratedTrajectory`, unchanged since)
+        evaluates its generator: exact, including across the T-curve's acceleration switches.
+        Any other (built by hand, or derived with ``_replace``) interpolates: p by cubic Hermite
+        interpolation of (p, dp), dp by that of (dp, ddp), ddp linearly (errors O(h^4), O(h^4),
+        O(h^2) on smooth pieces; across a jump of ddp, such as the line's switches, ddp is wrong
+        by up to the jump over the straddling interval, p and dp by O(h^2), O(h) of it).
+        Before 0 the first point, after the end the last point, both at rest (zero dp and ddp).
+
+        Raises:
+            InputError: t is not a finite time or a 1-D array of finite times.
         """
         h, n = self.period, len(self.t)
         if np.ndim(t) == 0:  # fast path for controllers: one time on the grid
-            x = float(t) / h
-            k = round(x)
-            if 0 <= k < n and abs(x - k) <= 1e-9 * max(1.0, abs(x)):
-                return self.p[k].copy(), self.dp[k].copy(), self.ddp[k].copy()
-        tt = np.asarray(t, dtype=float)
+            try:
+                x = float(t) / h  # type: ignore[arg-type]
+            except (TypeError, ValueError):
+                x = math.nan
+            if math.isfinite(x):
+                k = round(x)
+                if 0 <= k < n and abs(x - k) <= 1e-9 * max(1.0, abs(x)):
+                    return self.p[k].copy(), self.dp[k].copy(), self.ddp[k].copy()
+        try:
+            tt = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            tt = np.full(2, np.nan)
         scalar = tt.ndim == 0
         tt = np.atleast_1d(tt)
         if tt.ndim != 1 or not np.all(np.isfinite(tt)):
-            raise InputError(f"t must be a finite time or 1-D array of times [s], got {t!r}")
+            raise InputError(f"t must be a finite time or 1-D array of finite times [s], got {t!r}")
         x = tt / h
+        evaluate = getattr(self, "evaluate", None)
+        if evaluate is not None:
+            p, dp, ddp = evaluate(np.clip(tt, 0.0, self.duration))
+            k = np.rint(x)
+            grid = (np.abs(x - k) <= 1e-9 * np.maximum(1.0, np.abs(x))) & (k >= 0) & (k < n)
+            kg = k[grid].astype(int)
+            p[grid], dp[grid], ddp[grid] = self.p[kg], self.dp[kg], self.ddp[kg]
+        else:
+            p, dp, ddp = self._interpolate(x)
+        eps = 1e-9 * h
+        before, after = tt < -eps, tt > self.duration + eps
+        p[before], p[after] = self.p[0], self.p[-1]
+        dp[before | after] = 0.0
+        ddp[before | after] = 0.0
+        return (p[0], dp[0], ddp[0]) if scalar else (p, dp, ddp)
+
+    def _interpolate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, dp, ddp) (M, 2) at x = t / h (M,) by Hermite and linear interpolation (:meth:`sample`)."""
+        h, n = self.period, len(self.t)
         k = np.clip(np.floor(x + 1e-9), 0, max(n - 2, 0)).astype(int)
         u = np.clip(x - k, 0.0, 1.0)[:, None]
         k1 = np.minimum(k + 1, n - 1)
@@ -119,12 +156,25 @@ class Trajectory(NamedTuple):
         p = h00 * self.p[k] + h10 * h * self.dp[k] + h01 * self.p[k1] + h11 * h * self.dp[k1]
         dp = h00 * self.dp[k] + h10 * h * self.ddp[k] + h01 * self.dp[k1] + h11 * h * self.ddp[k1]
         ddp = (1 - u) * self.ddp[k] + u * self.ddp[k1]
-        eps = 1e-9 * h
-        before, after = tt < -eps, tt > self.duration + eps
-        p[before], p[after] = self.p[0], self.p[-1]
-        dp[before | after] = 0.0
-        ddp[before | after] = 0.0
-        return (p[0], dp[0], ddp[0]) if scalar else (p, dp, ddp)
+        return p, dp, ddp
+
+
+class GeneratedTrajectory(Trajectory):
+    """A :class:`Trajectory` made by :func:`line` or :func:`circle`, which also keeps its generator
+    ``evaluate(t) -> (p, dp, ddp)`` ((M,) [s] -> (M, 2) each) for exact :meth:`~Trajectory.sample`.
+
+    Same fields, same tuple; ``_replace`` gives a copy without the generator (its arrays may no
+    longer be the generator's), which interpolates. Do not modify the arrays in place.
+    """
+
+    evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def _generated(t: np.ndarray, evaluate: Callable, te: np.ndarray) -> GeneratedTrajectory:
+    """The trajectory sampled at t [s] by ``evaluate`` at the profile times te [s] (:func:`_grid`)."""
+    traj = GeneratedTrajectory(t, *evaluate(te))
+    traj.evaluate = evaluate
+    return traj
 
 
 # ---------------------------------------------------------------------------- generators
@@ -170,11 +220,17 @@ def line(
     length = float(np.hypot(*(b - a)))
     if length < 1e-12:
         raise InputError(f"line start={tuple(a)} and end={tuple(b)} m coincide: no direction to move")
-    u = (b - a) / length
     _, ta, tc = t_curve_phases(length, vmax, amax)
     t, te = _grid(2 * ta + tc, period, dwell)
-    s, ds, dds = t_curve(te, length, vmax, amax)
-    return Trajectory(t, a + s[:, None] * u, ds[:, None] * u, dds[:, None] * u)
+    return _generated(t, partial(_line_state, a.copy(), (b - a) / length, length, vmax, amax), te)
+
+
+def _line_state(
+    a: np.ndarray, u: np.ndarray, length: float, vmax: float, amax: float, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """p, dp, ddp (M, 2) of the line from a along the unit vector u at the times t (M,) [s]."""
+    s, ds, dds = t_curve(t, length, vmax, amax)
+    return a + s[:, None] * u, ds[:, None] * u, dds[:, None] * u
 
 
 def circle(
@@ -215,14 +271,22 @@ def circle(
             f"(speed * ramp = {speed * ramp:.6g} m): lower ramp={ramp} s or raise laps"
         )
     t, te = _grid(total / speed + ramp, period)
-    s, v, dv = speed_ramp(te, total, speed, ramp)
+    return _generated(t, partial(_circle_state, a.copy(), c.copy(), speed, total, ramp, direction), te)
+
+
+def _circle_state(
+    a: np.ndarray, c: np.ndarray, speed: float, total: float, ramp: float, direction: int, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """p, dp, ddp (M, 2) of the circle about c from a at the times t (M,) [s] (:func:`circle`)."""
+    if ramp > 0.0:
+        s, v, dv = speed_ramp(t, total, speed, ramp)
+    else:  # the jump to V: moving at V on the whole grid, up to V h past the arc's end at t_N > T
+        s, v, dv = speed * t, np.full_like(t, speed), np.zeros_like(t)
+    R = float(np.hypot(*(a - c)))
     phi = math.atan2(a[1] - c[1], a[0] - c[0]) + direction * s / R
     er = np.stack([np.cos(phi), np.sin(phi)], axis=1)
     et = np.stack([-np.sin(phi), np.cos(phi)], axis=1)
-    p = c + R * er
-    dp = direction * v[:, None] * et
-    ddp = direction * dv[:, None] * et - (v * v / R)[:, None] * er
-    return Trajectory(t, p, dp, ddp)
+    return c + R * er, direction * v[:, None] * et, direction * dv[:, None] * et - (v * v / R)[:, None] * er
 
 
 PRESETS: dict[str, Callable[..., Trajectory]] = {

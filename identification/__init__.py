@@ -1,6 +1,8 @@
 """Identification of the GPM2002 from logged encoder angles and motor commands (built on :mod:`gpm`).
 
-Entry point: :func:`identify` (a simulated identification run, both methods, against the truth).
+Entry points: :func:`identify` (a simulated identification run, both methods, against the truth,
+:class:`IdentificationReport`) and :func:`identify_log` (a measured log, both methods,
+:class:`LogReport`); both records have ``as_dict()`` and ``table()``.
 Building blocks: :class:`RunLog` (the robot's log, CSV/NPZ), :func:`from_log` /
 :func:`from_simulation` (joint states for eq 24), :func:`identify_paper` (SPEC.md section 4,
 eqs 21-28), :func:`identify_full` (base inertial parameters through the loop closure, Pinocchio's
@@ -8,11 +10,13 @@ joint-torque regressor), :func:`optimize_excitation` and :data:`EXCITATION` (Fou
 """
 
 from identification.excitation import EXCITATION, excitation_trajectory, optimize_excitation
-from identification.experiment import IdentificationReport, identify
+from identification.experiment import identify
 from identification.full import FullResult, identify_full
 from identification.inertial import BaseParameters, base_parameters
 from identification.lstsq import IdentificationWarning
+from identification.measured import LogReport, identify_log
 from identification.paper import PaperResult, identify_paper
+from identification.report import IdentificationReport
 from identification.runlog import RunLog
 from identification.samples import Samples, from_log, from_simulation
 
@@ -22,6 +26,7 @@ __all__ = [
     "FullResult",
     "IdentificationReport",
     "IdentificationWarning",
+    "LogReport",
     "PaperResult",
     "RunLog",
     "Samples",
@@ -31,6 +36,7 @@ __all__ = [
     "from_simulation",
     "identify",
     "identify_full",
+    "identify_log",
     "identify_paper",
     "optimize_excitation",
 ]

@@ -25,10 +25,10 @@ from gpm.robot import Robot
 from identification import inertial, projection, stacking
 from identification.inertial import BaseParameters
 from identification.lstsq import COND_LIMIT, COND_WARN
-from identification.paper import FRICTION_NAMES, friction_hints, friction_regressor
+from identification.paper import FRICTION_NAMES, RANK_PER_SAMPLE, friction_hints, friction_regressor, std_kind
 from identification.prediction import Prediction, friction_counts, make_prediction
 from identification.samples import Samples
-from identification.stacking import DEFAULT_VELOCITY_THRESHOLD
+from identification.stacking import velocity_threshold_for
 
 
 def full_equations(robot: Robot, samples: Samples, base: BaseParameters) -> tuple[np.ndarray, np.ndarray]:
@@ -53,14 +53,17 @@ class FullResult:
     Attributes:
         base: The reduction (names and combinations of the base parameters).
         x: Estimate: k pi_base (r,) then fv1..3, d1+fs1, d1-fs1, ... (9,) [counts units].
-        std: Standard deviations of x.
-        cov: Covariance of x.
+        std: Standard deviations of x: Newey-West (:mod:`identification.hac`) by default, white if
+            ``covariance="white"`` (:attr:`lags` None).
+        cov: Covariance of x, the same kind.
         cond: Condition number of the stacked regressor (unit-norm columns).
         sigma: Residual standard deviation [counts].
         n_samples: Samples used.
         k: Scale k [counts/(N m)] from the model's link parameters (module docstring).
         k_std: Its standard deviation.
         model_base: The model's base parameters pi_base (r,) [SI], from ``robot`` (Table 1).
+        white_std: Standard deviations of x assuming independent residuals (optimistic when filtered).
+        lags: Bandwidth of the HAC covariance [samples], None if white.
     """
 
     base: BaseParameters
@@ -73,6 +76,8 @@ class FullResult:
     k: float
     k_std: float
     model_base: np.ndarray
+    white_std: np.ndarray
+    lags: int | None
 
     @property
     def names(self) -> list[str]:
@@ -140,6 +145,7 @@ class FullResult:
             f"k from the model's links: {self.k:.6g} ± {self.k_std:.2g} counts/(N m); condition number "
             f"{self.cond:.4g}; {self.n_samples} samples; residual sigma {self.sigma:.4g} counts"
         )
+        lines.append(f"standard deviations: {std_kind(self.lags)}")
         return "\n".join(lines)
 
 
@@ -148,11 +154,12 @@ def identify_full(
     samples: Samples,
     *,
     base: BaseParameters | None = None,
-    velocity_threshold: float = DEFAULT_VELOCITY_THRESHOLD,
+    velocity_threshold: float | None = None,
     parallel_cutoff: float | None = None,
     weights: npt.ArrayLike | None = None,
     cond_limit: float = COND_LIMIT,
     cond_warn: float = COND_WARN,
+    covariance: str = "hac",
 ) -> FullResult:
     """Base parameters k pi_base and friction by least squares on the projected equations.
 
@@ -160,24 +167,28 @@ def identify_full(
         robot: Geometry (and the link model used only to derive k).
         samples: States and commands.
         base: Base-parameter reduction; computed by :func:`inertial.base_parameters` if None.
-        velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s].
+        velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s]; by default
+            0.1 for a measured log (``samples.measured``), else 0.02
+            (:func:`identification.stacking.velocity_threshold_for`).
         parallel_cutoff: Cut-off [Hz] of the parallel filter (:mod:`identification.stacking`), or None.
         weights: Optional positive weight per sample (N,), before the slow ones are dropped.
         cond_limit: Condition number above which the data count as not exciting (error).
         cond_warn: Condition number above which a warning is issued.
+        covariance: "hac" (Newey-West, default) or "white" (independent residuals).
 
     Raises:
         IdentificationError: too few samples, or parameters not excited (named).
-        InputError: bad weights or threshold.
+        InputError: bad weights, threshold or covariance.
     """
     if not isinstance(samples, Samples):
         raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
     base = inertial.base_parameters(robot) if base is None else base
     names = [*base.combinations(), *FRICTION_NAMES]
     W, y = full_equations(robot, samples, base)
+    threshold = velocity_threshold_for(samples, velocity_threshold)
     fit, W, mask = stacking.fit(
-        W, y, samples, names, friction_hints, velocity_threshold, parallel_cutoff, weights,
-        cond_limit, cond_warn,
+        W, y, samples, names, friction_hints, threshold, parallel_cutoff, weights,
+        cond_limit, cond_warn, rank=RANK_PER_SAMPLE, covariance=covariance,
     )  # fmt: skip
     # k = argmin |W_b (x_b - k pi_b)|: linear in x_b, k = c^T x_b
     r = len(base)
@@ -187,5 +198,6 @@ def identify_full(
     k = float(c @ fit.x[:r])
     k_std = float(np.sqrt(c @ fit.cov[:r, :r] @ c))
     return FullResult(
-        base, fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), k, k_std, model_base
-    )
+        base, fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), k, k_std, model_base,
+        fit.white_std, fit.lags,
+    )  # fmt: skip

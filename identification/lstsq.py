@@ -7,10 +7,13 @@ a factor sqrt(n) of the smallest condition number over all column scalings (van 
 reported everywhere in :mod:`identification`.
 
 Statistics (ordinary least squares, e.g. Gautier and Khalil's identification practice): residual
-variance sigma^2 = |y - W x|^2 / (m - n), covariance sigma^2 (W^T W)^-1, standard deviations its
-diagonal's square roots. They assume independent equation errors; filtered data are correlated
-over about 1 / (2 cut-off) seconds, so these deviations are optimistic by roughly the square root
-of the number of samples in that window.
+variance sigma^2 = |y - W x|^2 / (m_eff - n), with m_eff the number of independent equations (m by
+default; 2 per sample for the paper's six rows of P, which has rank 2), and the *white* covariance
+sigma^2 (W^T W)^-1. That one assumes independent equation errors. Filtered data are correlated
+over about 1 / cut-off, which makes it optimistic; given each row's position in time
+(``sample_index``), :func:`solve` reports instead the Newey-West covariance of
+:mod:`identification.hac`, which accounts for that correlation (the white one stays in
+:attr:`Fit.white_std`).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from gpm.errors import IdentificationError
+from identification import hac
 
 COND_LIMIT = 1e6
 """Above this (column-scaled) condition number the data do not determine the parameters: error."""
@@ -39,12 +43,15 @@ class Fit(NamedTuple):
 
     Attributes:
         x: Estimate (n,).
-        std: Standard deviations (n,) (module docstring).
-        cov: Covariance (n, n).
+        std: Standard deviations (n,): Newey-West (HAC) if the rows' times were given, else white
+            (module docstring).
+        cov: Covariance (n, n), the same kind.
         residual: y - W x (m,), in the units of y (weighted rows if weights were given).
-        sigma: Residual standard deviation |residual| / sqrt(m - n).
+        sigma: Residual standard deviation |residual| / sqrt(m_eff - n).
         cond: Condition number of W with unit-norm columns.
         singular_values: Of the column-scaled W, descending.
+        white_std: sigma sqrt(diag((W^T W)^-1)) (n,), assuming independent equation errors.
+        lags: Bartlett bandwidth of the HAC covariance [samples], None for the white one.
     """
 
     x: np.ndarray
@@ -54,6 +61,8 @@ class Fit(NamedTuple):
     sigma: float
     cond: float
     singular_values: np.ndarray
+    white_std: np.ndarray
+    lags: int | None
 
 
 def _combination(v: np.ndarray, names: Sequence[str]) -> str:
@@ -83,6 +92,9 @@ def solve(
     hints: Mapping[str, str] | None = None,
     cond_limit: float = COND_LIMIT,
     cond_warn: float = COND_WARN,
+    equations: float | None = None,
+    sample_index: np.ndarray | None = None,
+    lags: int | None = None,
 ) -> Fit:
     """Least squares with excitation checks.
 
@@ -93,6 +105,11 @@ def solve(
         hints: Reason to print when a parameter's column is zero, by name.
         cond_limit: Condition number above which :class:`IdentificationError` is raised.
         cond_warn: Condition number above which :class:`IdentificationWarning` is issued.
+        equations: Number of independent equations m_eff in the m rows (default m), for the degrees
+            of freedom m_eff - n of sigma (rows that are combinations of others add none).
+        sample_index: Position in time (integer >= 0) of each row's sample (m,); given, the
+            covariance is Newey-West's (:mod:`identification.hac`), else the white one.
+        lags: Bartlett bandwidth for the HAC covariance [samples]; None: automatic.
 
     Raises:
         IdentificationError: not more equations than unknowns; a parameter without any effect
@@ -101,9 +118,17 @@ def solve(
     m, n = W.shape
     if len(names) != n or y.shape != (m,):
         raise IdentificationError(f"internal: W {W.shape}, y {y.shape}, {len(names)} names")
+    if sample_index is not None and np.shape(sample_index) != (m,):
+        raise IdentificationError(f"internal: sample_index {np.shape(sample_index)} for {m} rows")
     if m <= n:
         raise IdentificationError(
             f"{m} equations for {n} unknowns ({', '.join(names)}): need more than {n}; use more samples"
+        )
+    m_eff = float(m if equations is None else equations)
+    if not (n < m_eff <= m):
+        raise IdentificationError(
+            f"{m_eff:g} independent equations (of {m} rows) for {n} unknowns: need more than {n} and "
+            f"at most {m}; use more samples"
         )
     norms = np.linalg.norm(W, axis=0)
     dead = norms <= 1e-12 * max(float(norms.max()), 1e-300)
@@ -136,7 +161,12 @@ def solve(
     xs = Vt.T @ ((U.T @ y) / s)
     x = xs / norms
     residual = y - W @ x
-    sigma = float(np.sqrt(residual @ residual / (m - n)))
+    sigma = float(np.sqrt(residual @ residual / (m_eff - n)))
     Vs = Vt.T / s
-    cov = sigma**2 * (Vs @ Vs.T) / np.outer(norms, norms)
-    return Fit(x, np.sqrt(np.diag(cov)), cov, residual, sigma, cond, s)
+    inverse_normal = (Vs @ Vs.T) / np.outer(norms, norms)  # (W^T W)^-1
+    white = sigma**2 * inverse_normal
+    white_std = np.sqrt(np.diag(white))
+    if sample_index is None:
+        return Fit(x, white_std, white, residual, sigma, cond, s, white_std, None)
+    cov, used = hac.newey_west(W, residual, inverse_normal, sample_index, m_eff, lags)
+    return Fit(x, np.sqrt(np.diag(cov)), cov, residual, sigma, cond, s, white_std, used)

@@ -10,8 +10,9 @@ row i of the left factor (eq 27, 28),
 
 The left factor is either the paper's P (``rows="paper"``: its six rows, of rank 2) or, by default,
 the two orthonormal motor-space rows B of :func:`identification.projection.motion_basis`
-(``rows="motor"``); both have the null space range(A^T) (module docstring there). Units (board.py):
-f in counts with dta in rad/s, D in N m, u in counts, so k is in counts/(N m).
+(``rows="motor"``); both have the null space range(A^T) (module docstring there), and rank 2: the
+statistics count two independent equations per sample either way. Units (board.py): f in counts
+with dta in rad/s, D in N m, u in counts, so k is in counts/(N m).
 """
 
 from __future__ import annotations
@@ -28,12 +29,22 @@ from identification import projection, stacking
 from identification.lstsq import COND_LIMIT, COND_WARN
 from identification.prediction import Prediction, friction_counts, make_prediction
 from identification.samples import Samples
-from identification.stacking import DEFAULT_VELOCITY_THRESHOLD
+from identification.stacking import velocity_threshold_for
 
 PAPER_NAMES = ("k", "fv1", "fv2", "fv3", "d1+fs1", "d1-fs1", "d2+fs2", "d2-fs2", "d3+fs3", "d3-fs3")
 """The ten unknowns of eq 26, in that order."""
 
 FRICTION_NAMES = PAPER_NAMES[1:]
+
+RANK_PER_SAMPLE = 2
+"""Independent equations per sample: the closed chain's degrees of freedom (rank of P and of B)."""
+
+
+def std_kind(lags: int | None) -> str:
+    """What a result's standard deviations are, for tables and JSON."""
+    if lags is None:
+        return "white: assumes independent residuals (optimistic for filtered data)"
+    return f"Newey-West HAC, Bartlett bandwidth {lags} samples (correlated residuals)"
 
 
 def left_factor(robot: Robot, theta: np.ndarray, rows: str) -> np.ndarray:
@@ -98,12 +109,15 @@ class PaperResult:
 
     Attributes:
         p: Estimate in the order of :data:`PAPER_NAMES` [counts/(N m), counts/(rad/s), counts].
-        std: Standard deviations of p (see :mod:`identification.lstsq` on their optimism).
-        cov: Covariance of p (10, 10).
+        std: Standard deviations of p: Newey-West (:mod:`identification.hac`, residuals correlated
+            by the filter) by default, white if ``covariance="white"`` (:attr:`lags` None).
+        cov: Covariance of p (10, 10), the same kind.
         cond: Condition number of the stacked W, columns scaled to unit norm.
-        sigma: Residual standard deviation of eq 25 [counts].
+        sigma: Residual standard deviation of eq 25 [counts], 2 independent equations per sample.
         n_samples: Samples used (after removing slow ones).
         rows: Left factor used, "motor" or "paper".
+        white_std: Standard deviations assuming independent residuals (optimistic for filtered data).
+        lags: Bandwidth of the HAC covariance [samples], None if white.
     """
 
     p: np.ndarray
@@ -113,6 +127,8 @@ class PaperResult:
     sigma: float
     n_samples: int
     rows: str
+    white_std: np.ndarray
+    lags: int | None
 
     names = PAPER_NAMES
 
@@ -186,6 +202,7 @@ class PaperResult:
         i_up, i_lo = np.arange(4, 10, 2), np.arange(5, 10, 2)
         lines = [
             "Identified parameters (board units; velocity in rad/s), estimate ± 1 standard deviation",
+            f"(standard deviation: {std_kind(self.lags)})",
             f"{'':<12}" + "".join(f"{'active joint ' + str(j):>23}" for j in (1, 2, 3)),
             row("fv", self.fv, self.std[1:4]),
             row("d + fs", self.d_plus_fs, self.std[i_up]),
@@ -203,36 +220,43 @@ def identify_paper(
     robot: Robot,
     samples: Samples,
     *,
-    velocity_threshold: float = DEFAULT_VELOCITY_THRESHOLD,
+    velocity_threshold: float | None = None,
     rows: str = "motor",
     parallel_cutoff: float | None = None,
     weights: npt.ArrayLike | None = None,
     cond_limit: float = COND_LIMIT,
     cond_warn: float = COND_WARN,
+    covariance: str = "hac",
 ) -> PaperResult:
     """Eqs 24-28 by least squares, with Table 1 (``robot.params``) known.
 
     Args:
         robot: The model whose link parameters give D.
         samples: States and commands (e.g. :func:`identification.samples.from_log`).
-        velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s].
+        velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s]; by default
+            0.1 for a measured log (``samples.measured``), else 0.02
+            (:func:`identification.stacking.velocity_threshold_for`).
         rows: "motor" (2 orthonormal rows per sample, default) or "paper" (the 6 rows of P).
         parallel_cutoff: Cut-off [Hz] of the parallel filter of both sides
             (:mod:`identification.stacking`), None for none.
         weights: Optional positive weight per sample (N,), before the slow ones are dropped.
         cond_limit: Condition number above which the data count as not exciting (error).
         cond_warn: Condition number above which a warning is issued.
+        covariance: "hac" (Newey-West, default) or "white" (independent residuals).
 
     Raises:
         IdentificationError: too few samples, or parameters not excited (named).
-        InputError: bad rows, weights, threshold or cut-off.
+        InputError: bad rows, weights, threshold, cut-off or covariance.
         SingularityError: a sample at a singular pose.
     """
     if not isinstance(samples, Samples):
         raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
     W, t = paper_equations(robot, samples, rows)
+    threshold = velocity_threshold_for(samples, velocity_threshold)
     fit, _, mask = stacking.fit(
-        W, t, samples, PAPER_NAMES, friction_hints, velocity_threshold, parallel_cutoff, weights,
-        cond_limit, cond_warn,
+        W, t, samples, PAPER_NAMES, friction_hints, threshold, parallel_cutoff, weights,
+        cond_limit, cond_warn, rank=RANK_PER_SAMPLE, covariance=covariance,
     )  # fmt: skip
-    return PaperResult(fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), rows)
+    return PaperResult(
+        fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), rows, fit.white_std, fit.lags
+    )

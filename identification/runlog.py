@@ -24,6 +24,19 @@ CSV_HEADER = "t [s],theta_a1 [rad],theta_a2 [rad],theta_a3 [rad],u1 [counts],u2 
 MIN_LOG_SAMPLES = 3
 
 
+def applied_command(result: Any) -> np.ndarray:
+    """The commands a :func:`gpm.simulate` run applied (N+1, 3) [counts]: clipped to +-command_limit.
+
+    ``result.applied_command`` if the simulator records it, else ``result.command`` (the
+    controller's values) clipped to ``result.plant.command_limit``, as the plant does.
+    """
+    applied = getattr(result, "applied_command", None)
+    if applied is not None:
+        return np.asarray(applied, dtype=float)
+    lim = float(result.plant.command_limit)
+    return np.clip(np.asarray(result.command, dtype=float), -lim, lim)
+
+
 def as_series(x: npt.ArrayLike, name: str, width: int | None) -> np.ndarray:
     """``x`` as a read-only finite float array of shape (N,) (``width`` None) or (N, width)."""
     try:
@@ -48,7 +61,8 @@ class RunLog:
         t: Sample times (N,) [s], strictly increasing.
         theta_a: Measured active angles ta1..3 (N, 3) [rad] (may be quantized; any 2 pi offset).
         command: Motor commands u1..3 (N, 3) [counts]; u[n] is the value the board output at t[n]
-            and held until t[n+1] (zero-order hold).
+            and held until t[n+1] (zero-order hold), i.e. after any clipping to the DAC's range
+            (a log of the controller's unclipped values needs ``from_log(..., command_limit=)``).
 
     Raises:
         InputError: wrong shapes, NaN or inf, time not strictly increasing.
@@ -88,8 +102,9 @@ class RunLog:
 
     @classmethod
     def from_simulation(cls, result: Any) -> RunLog:
-        """What the robot would log of a :func:`gpm.simulate` run: t, ``theta_a_measured``, ``command``."""
-        return cls(t=result.t, theta_a=result.theta_a_measured, command=result.command)
+        """What the robot would log of a :func:`gpm.simulate` run: t, ``theta_a_measured`` and the
+        commands the board output, :func:`applied_command` (clipped to the plant's limit)."""
+        return cls(t=result.t, theta_a=result.theta_a_measured, command=applied_command(result))
 
     # ---------------------------------------------------------------- files
     def save(self, path: str | Path) -> Path:

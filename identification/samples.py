@@ -11,7 +11,9 @@ From a :class:`~identification.runlog.RunLog` (:func:`from_log`):
    differentiation of the low-pass filtered velocity");
 3. the commands moved by half a sample (zero-order hold, see :func:`from_log`) and passed through
    the same filter, so that both sides of eq 24 see the same filtering;
-4. the filter's start and end transients trimmed off.
+4. the filter's start and end transients trimmed off;
+5. optionally (``command_limit``), samples whose command reached the amplifier's limit dropped,
+   with those the filter smears them into: there the logged command is not the torque applied.
 
 Samples where an active joint barely moves are removed by :meth:`Samples.moving` at identification
 time: there sign(dta_i) in eq 23 is undefined and the Coulomb term cannot be attributed.
@@ -19,6 +21,7 @@ time: there sign(dta_i) in eq 23 is undefined and the Coulomb term cannot be att
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,7 +31,11 @@ from scipy import signal
 
 from gpm.errors import IdentificationError, InputError
 from gpm.robot import Robot
-from identification.runlog import RunLog, as_series
+from identification.lstsq import IdentificationWarning
+from identification.runlog import RunLog, applied_command, as_series
+
+DEFAULT_CUTOFF = 20.0
+"""Default low-pass cut-off of :func:`from_log` [Hz]."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,6 +48,9 @@ class Samples:
         dtheta: Joint velocities (N, 6) [rad/s].
         ddtheta: Joint accelerations (N, 6) [rad/s^2].
         command: Motor commands (N, 3) [counts] acting at those instants.
+        measured: True for states estimated from a measured log (:func:`from_log`: filtered and
+            differentiated), so that identification leaves out a wider band of slow samples
+            (:data:`identification.stacking.MEASURED_VELOCITY_THRESHOLD`); False for exact states.
 
     Raises:
         InputError: wrong shapes, NaN or inf.
@@ -52,6 +62,7 @@ class Samples:
     dtheta: np.ndarray
     ddtheta: np.ndarray
     command: np.ndarray
+    measured: bool = False
 
     def __post_init__(self) -> None:
         t = as_series(self.t, "t", None)
@@ -63,6 +74,7 @@ class Samples:
         object.__setattr__(self, "t", t)
         for name, a in arrays.items():
             object.__setattr__(self, name, a)
+        object.__setattr__(self, "measured", bool(self.measured))
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -70,7 +82,9 @@ class Samples:
     def select(self, index: npt.ArrayLike) -> Samples:
         """The samples at ``index`` (boolean mask or integer indices)."""
         i = np.asarray(index)
-        return Samples(self.t[i], self.theta[i], self.dtheta[i], self.ddtheta[i], self.command[i])
+        return Samples(
+            self.t[i], self.theta[i], self.dtheta[i], self.ddtheta[i], self.command[i], self.measured
+        )
 
     def moving(self, threshold: float) -> Samples:
         """The samples where every active joint moves: |dta_i| > threshold [rad/s] for i = 1, 2, 3.
@@ -88,25 +102,27 @@ def from_simulation(result: Any, robot: Robot) -> Samples:
 
     The accelerations at each instant t_k are the constrained forward dynamics (eq 15) of the true
     state under the torque the joints received, ``tau - friction`` (both recorded by the simulator);
-    the commands are the recorded ones. Use them to test the identification equations exactly; a
-    real log only has what :meth:`RunLog.from_simulation` keeps.
+    the commands are the applied (clipped) ones, :func:`identification.runlog.applied_command`. Use
+    them to test the identification equations exactly; a real log only has what
+    :meth:`RunLog.from_simulation` keeps.
     """
     theta, dtheta = np.asarray(result.theta), np.asarray(result.dtheta)
     net = np.asarray(result.tau) - np.asarray(result.friction)
     ddtheta = np.array([robot.forward_dynamics(theta[n], dtheta[n], net[n]) for n in range(theta.shape[0])])
-    return Samples(result.t, theta, dtheta, ddtheta, result.command)
+    return Samples(result.t, theta, dtheta, ddtheta, applied_command(result))
 
 
 def from_log(
     log: RunLog,
     robot: Robot,
     *,
-    cutoff: float = 20.0,
+    cutoff: float = DEFAULT_CUTOFF,
     order: int = 4,
     trim: float | None = None,
     command_delay: float = 0.5,
     filter_command: bool = True,
     max_loop_residual: float = 1e-3,
+    command_limit: float | None = None,
 ) -> Samples:
     """Joint states and commands from a logged run (module docstring, steps 1 to 4).
 
@@ -122,14 +138,19 @@ def from_log(
         filter_command: Pass the commands through the same zero-phase filter.
         max_loop_residual: Largest accepted misfit of the redundant chain [m]: measured angles
             that do not close the loop (encoder offsets, wrong geometry) are rejected.
+        command_limit: Saturation of the amplifier [counts], None if the logged commands are the
+            applied ones. Samples with some |u_i| >= this are dropped, and so are those within
+            the trim width of them (the filter spreads the difference between the logged and the
+            applied command over that window), with an :class:`IdentificationWarning` naming
+            how many. The result then has gaps (no parallel filter in identification).
 
     Returns:
-        The samples, without the trimmed ends (velocities near zero are kept).
+        The samples, without the trimmed ends (velocities near zero are kept); ``measured`` set.
 
     Raises:
         InputError: non-uniform sampling, cut-off at or above Nyquist, bad filter settings,
             active angles that do not close the loop.
-        IdentificationError: too few samples for the filter and the trim.
+        IdentificationError: too few samples for the filter and the trim; every sample saturated.
     """
     if not isinstance(log, RunLog):
         raise InputError(f"log must be an identification.RunLog, got {type(log).__name__}")
@@ -151,6 +172,8 @@ def from_log(
         raise InputError(f"trim={trim!r} s must be finite and >= 0")
     if not (np.isfinite(command_delay) and 0 <= command_delay <= 1):
         raise InputError(f"command_delay={command_delay!r} samples must be in [0, 1]")
+    if command_limit is not None and not (command_limit > 0):
+        raise InputError(f"command_limit={command_limit!r} counts must be > 0 (None: no saturation)")
     sos = signal.butter(int(order), cutoff, btype="low", fs=1.0 / period, output="sos")
     padlen = 3 * (2 * sos.shape[0] + 1)
     n_trim = max(1, int(np.ceil(trim / period - 1e-9)))
@@ -181,5 +204,30 @@ def from_log(
         u = (1.0 - command_delay) * u + command_delay * np.vstack([u[:1], u[:-1]])
     if filter_command:
         u = signal.sosfiltfilt(sos, u, axis=0)
-    keep = slice(n_trim, n - n_trim)
-    return Samples(log.t[keep], theta_f[keep], dtheta[keep], ddtheta[keep], u[keep])
+    keep = np.zeros(n, dtype=bool)
+    keep[n_trim : n - n_trim] = True
+    if command_limit is not None:
+        keep &= ~_near_saturation(log.command, command_limit, n_trim if filter_command else 1)
+    return Samples(log.t[keep], theta_f[keep], dtheta[keep], ddtheta[keep], u[keep], measured=True)
+
+
+def _near_saturation(command: np.ndarray, limit: float, spread: int) -> np.ndarray:
+    """Samples within ``spread`` samples of one with some |u_i| >= limit (N,), with a warning."""
+    at_limit = np.any(np.abs(command) >= limit, axis=1)
+    if not np.any(at_limit):
+        return at_limit
+    n = at_limit.shape[0]
+    window = np.convolve(at_limit.astype(float), np.ones(2 * spread + 1), mode="same") > 0.5
+    if np.all(window):
+        raise IdentificationError(
+            f"every sample is at or within {spread} samples of the command limit {limit:g} counts "
+            f"({int(at_limit.sum())} of {n} saturated): nothing to identify from"
+        )
+    warnings.warn(
+        f"{int(at_limit.sum())} of {n} logged samples have a command at or beyond the limit "
+        f"{limit:g} counts; dropping {int(window.sum())} samples (those and {spread} on each side, "
+        "where the filter spreads the unapplied part of the command)",
+        IdentificationWarning,
+        stacklevel=3,
+    )
+    return window

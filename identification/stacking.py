@@ -13,6 +13,10 @@ Per sample n the identification equations are W_n x = y_n (r rows). Before stack
    eq 23 undefined there, the estimated sign unreliable), after the filter so that the filter sees
    a continuous series.
 3. *Weights*: optional positive weight per sample, applied as sqrt(w) to its rows.
+
+The least-squares statistics (:func:`fit`) count r_eff independent equations per sample (the rank
+of its rows: 2 for both left factors of :mod:`identification.paper`) and, by default, take the
+residuals' correlation in time into account (Newey-West, :mod:`identification.hac`).
 """
 
 from __future__ import annotations
@@ -30,11 +34,52 @@ from identification.samples import Samples
 DEFAULT_VELOCITY_THRESHOLD = 0.02
 """Samples with some |dta_i| at or below this are not used [rad/s] (eq 23's sign undefined)."""
 
+MEASURED_VELOCITY_THRESHOLD = 0.1
+"""The same for samples from a measured, filtered log (``Samples.measured``) [rad/s].
+
+The low-pass filter of :func:`identification.samples.from_log` spreads each Coulomb step of eq 23
+over about 1 / cut-off = 50 ms (at 20 Hz) around a velocity reversal, where the estimated
+sign(dta_i) and the filtered command disagree; at the joint accelerations of the identification
+runs (about 2 rad/s^2) that window spans |dta_i| < 0.1 rad/s.
+"""
+
+COVARIANCES = ("hac", "white")
+"""Covariance kinds of :func:`fit`: Newey-West (correlated residuals) or white (independent)."""
+
+
+def velocity_threshold_for(samples: Samples, velocity_threshold: float | None) -> float:
+    """``velocity_threshold``, or by default the one for the kind of samples [rad/s].
+
+    :data:`MEASURED_VELOCITY_THRESHOLD` for samples of a measured log (``samples.measured``, set by
+    :func:`identification.samples.from_log`), :data:`DEFAULT_VELOCITY_THRESHOLD` otherwise.
+    """
+    if velocity_threshold is not None:
+        return velocity_threshold
+    return MEASURED_VELOCITY_THRESHOLD if samples.measured else DEFAULT_VELOCITY_THRESHOLD
+
+
 DEFAULT_PARALLEL_CUTOFF = 20.0
 """Cut-off of the parallel filter [Hz] (None: no filter)."""
 
 PARALLEL_ORDER = 4
 """Order of the parallel Butterworth filter (applied forwards and backwards)."""
+
+
+def time_positions(t: np.ndarray) -> np.ndarray:
+    """Position of each sample on the uniform grid of the median period (N,) (integers from 0).
+
+    Samples dropped from a uniform series (e.g. saturated ones) leave gaps; for scattered samples
+    whose grid would be much longer than the series, the array order is used instead.
+    """
+    n = t.shape[0]
+    dt = np.diff(t)
+    period = float(np.median(dt)) if n > 1 else 0.0
+    if not period > 0:
+        return np.arange(n)
+    pos = np.rint((t - t[0]) / period).astype(np.int64)
+    if pos[-1] > 10 * n or np.any(np.diff(pos) < 0):
+        return np.arange(n)
+    return pos
 
 
 def moving_mask(samples: Samples, velocity_threshold: float) -> np.ndarray:
@@ -125,6 +170,9 @@ def fit(
     weights: npt.ArrayLike | None,
     cond_limit: float,
     cond_warn: float,
+    *,
+    rank: int | None = None,
+    covariance: str = "hac",
 ) -> tuple[Fit, np.ndarray, np.ndarray]:
     """:func:`stack` then :func:`identification.lstsq.solve`, one sample per parameter at least.
 
@@ -135,10 +183,15 @@ def fit(
         hints: Reasons for zero columns from the used samples' active velocities (n, 3) [rad/s].
         velocity_threshold, parallel_cutoff, weights: See :func:`stack`.
         cond_limit, cond_warn: See :func:`identification.lstsq.solve`.
+        rank: Independent equations per sample (default r), for the degrees of freedom.
+        covariance: "hac" (Newey-West over the samples' positions in time) or "white".
 
     Returns:
         The fit, the stacked regressor (m, c) and the mask of used samples (N,).
     """
+    if covariance not in COVARIANCES:
+        raise InputError(f"covariance={covariance!r} must be one of {COVARIANCES}")
+    r = W.shape[1]
     Ws, ys, mask = stack(
         W,
         y,
@@ -148,7 +201,15 @@ def fit(
         weights=weights,
         min_samples=len(names),
     )
+    used = time_positions(samples.t)[mask]
     result = solve(
-        Ws, ys, names, hints=hints(samples.dtheta[mask, :3]), cond_limit=cond_limit, cond_warn=cond_warn
+        Ws,
+        ys,
+        names,
+        hints=hints(samples.dtheta[mask, :3]),
+        cond_limit=cond_limit,
+        cond_warn=cond_warn,
+        equations=(r if rank is None else rank) * int(mask.sum()),
+        sample_index=np.repeat(used, r) if covariance == "hac" else None,
     )
     return result, Ws, mask

@@ -71,6 +71,42 @@ def test_pd_reproduces_eqs_29_30_on_hand_computed_numbers():
     np.testing.assert_allclose(u2, KP * offsets[2] + KD * (offsets[2] - offsets[1]), rtol=0, atol=1e-6)
 
 
+def test_pd_velocity_derivative_on_hand_computed_numbers():
+    """derivative="velocity": de_k = dta_hat_k T - (ta_k - ta_{k-1}) T / (t_k - t_{k-1}) [rad/2ms],
+    the desired rate [rad/s] times T = 0.002 s; de = 0 at the first sample after reset."""
+    traj = preset("circle-0.2")
+    pd = PD(traj, ROBOT, derivative="velocity")
+    pd.reset()
+    k0 = 500  # 1 s into the circle, at full speed
+    off = [np.array([1e-3, -2e-3, 5e-4]), np.array([1.5e-3, -1e-3, 0.0]), np.array([0.0, 2e-4, -3e-4])]
+    th = [desired(traj, k0 + k) for k in (0, 1, 3)]
+    ta = [th[i][0][:3] - off[i] for i in range(3)]  # measured = desired - offset
+    u0 = pd(k0 * T, ta[0])
+    np.testing.assert_allclose(u0, KP * off[0], rtol=0, atol=1e-6)
+    u1 = pd((k0 + 1) * T, ta[1])
+    de1 = th[1][1][:3] * T - (ta[1] - ta[0])  # [rad/s] x [s] - [rad]
+    np.testing.assert_allclose(u1, KP * off[1] + KD * de1, rtol=0, atol=1e-3)
+    # sample k0 + 2 skipped: t - t_prev = 2T, the measured difference is halved
+    u3 = pd((k0 + 3) * T, ta[2])
+    de3 = th[2][1][:3] * T - (ta[2] - ta[1]) / 2
+    np.testing.assert_allclose(u3, KP * off[2] + KD * de3, rtol=0, atol=1e-3)
+    # by hand on motor 1: the desired rate is in rad/s, the encoder difference in rad per 2 ms
+    rate = th[1][1][0]  # [rad/s]
+    assert abs(KD * rate * T) > 1000.0  # a wrong unit (rad/s) would be off by 500x
+    step = th[1][0][0] - th[0][0][0]  # desired angle step over T [rad]; measured: step - 5e-4
+    np.testing.assert_allclose(u1[0], KP * 1.5e-3 + KD * (rate * 0.002 - (step - 5e-4)), rtol=0, atol=1e-3)
+    # the velocity form differs from the difference form by Kd (dta_hat T - desired step)
+    diff = PD(traj, ROBOT)
+    diff.reset()
+    diff(k0 * T, ta[0])
+    np.testing.assert_allclose(
+        u1 - diff((k0 + 1) * T, ta[1]),
+        KD * (th[1][1][:3] * T - (th[1][0][:3] - th[0][0][:3])),
+        rtol=0,
+        atol=1e-3,
+    )
+
+
 def test_zero_tracking_error_gives_zero_pd_command():
     """On the desired samples (closed-form IK, equal to the model's within rounding): u = 0."""
     traj = preset("line-0.5")
@@ -102,14 +138,22 @@ def test_augmented_pd_reproduces_eqs_31_33_on_hand_computed_numbers():
 
 
 def test_augmented_pd_on_the_reference_gives_the_feedforward_only():
+    """On the desired samples the PD part is zero and u = k pinv(G_a^T) b, b = G^T D + G_a^T f_a
+    (closed form: G, M, C eqs 12-13, f_a eq 33 with Table 2)."""
     traj = preset("circle-0.2")
     apd = AugmentedPD(traj, ROBOT, distribution="pinv")
     apd.reset()
     for k in (0, 1, 2, 500):
         th, dth, ddth = desired(traj, k)
         u = apd(k * T, th[:3])
-        tau = apd.distribution(th, dth, ddth).tau
-        np.testing.assert_allclose(u, K * tau, rtol=1e-7, atol=1e-6)
+        G = cf.velocity_map(P0, th)
+        D = cf.mass_matrix(P0, th) @ ddth + cf.coriolis(P0, th, dth) @ dth
+        v = dth[:3]
+        fa = ((D_PLUS + D_MINUS) / 2 + np.sign(v) * (D_PLUS - D_MINUS) / 2 + FV * v) / K  # [N m]
+        b = G.T @ D + G[:3].T @ fa
+        tau = np.linalg.pinv(G[:3].T) @ b
+        # 1e-3 counts: the central difference of ddtheta_d (O(eps^2)) and rounding
+        np.testing.assert_allclose(u, K * tau, rtol=0, atol=1e-3)
 
 
 # ------------------------------------------------------------------ closed loop on the simulated plant
@@ -146,7 +190,10 @@ def test_failed_motor_gives_no_torque_and_the_others_track():
     np.testing.assert_array_equal(res.command[after, 0], 0.0)
     assert np.all(np.abs(res.command[~after, 0]) > 0)
     assert run.rmse_m < 2e-4 and run.statuses == {"optimal": len(res.t)}
-    assert run.min_distal_sine > 0.3  # chains 2 and 3 stay clear of their direct singularity
+    # chains 2 and 3 stay clear of their direct singularity: |sin(tb3 - tb2)| of the plant itself
+    sine = np.abs(np.sin(res.theta[after, 5] - res.theta[after, 4])).min()
+    assert sine > 0.3
+    np.testing.assert_allclose(run.min_distal_sine, sine, rtol=0, atol=1e-3)  # the reference's
     with pytest.raises(gpm.InputError, match="failed motor"):
         track(traj, "apd", failure=MotorFailure(0, 0.5))
 
@@ -189,19 +236,20 @@ def test_reproduce_holds_the_issue_keys_and_the_paper_conclusion(reproduction):
     assert len(tracking) == 12
     got = {(r["trajectory"], r["speed"], r["controller"]) for r in tracking}
     assert got == {(s, v, c) for s in ("line", "circle") for v in (0.2, 0.5) for c in ("pd", "apd", "apd-qp")}
-    for r in tracking:
-        assert isinstance(r["rmse_mm"], float) and 0 < r["rmse_mm"] < 5
+    rmse = {(r["trajectory"], r["speed"], r["controller"]): r["rmse_mm"] for r in tracking}
+    assert all(isinstance(v, float) for v in rmse.values())
     strategies = [r["strategy"] for r in d["distribution"]]
     assert strategies == ["paper", "pinv", "qp", "preload", "minmax"]
     for r in d["distribution"]:
         assert len(r["rms_torque_nm"]) == 3 and len(r["peak_torque_nm"]) == 3
         assert isinstance(r["max_residual_nm"], float)
+    # the paper's conclusion, row by row: apd well below pd (measured ratios 0.10-0.15), apd-qp
+    # at most apd; both simulated PD and APD within a factor 3 of the real robot's (Tables 3-4)
+    for (shape, speed), paper in PAPER_RMSE_MM.items():
+        pd, apd, qp = (rmse[shape, speed, c] for c in ("pd", "apd", "apd-qp"))
+        assert apd < 0.3 * pd and qp <= apd, (shape, speed)
+        assert paper["pd"] / 3 < pd < 3 * paper["pd"] and paper["apd"] / 3 < apd < 3 * paper["apd"]
     assert d["conclusions"] == {"apd_beats_pd": True, "apd_qp_beats_apd": True}
-    # the simulated PD is within a factor 3 of the real robot's (Tables 3-4)
-    for r in tracking:
-        if r["controller"] == "pd":
-            paper = PAPER_RMSE_MM[(r["trajectory"], r["speed"])]["pd"]
-            assert paper / 3 < r["rmse_mm"] < 3 * paper
 
 
 def test_reproduce_writes_the_figures_and_tables(reproduction):

@@ -26,6 +26,7 @@ from controllers import (
     DistributionResult,
     FeedForwardEquation,
     MotorFailure,
+    compare_distributions,
     make_distribution,
 )
 from controllers.explicit import minmax_on_line
@@ -117,7 +118,9 @@ def test_exact_strategies_reproduce_the_desired_acceleration(m, name):
     res = WIDE[name](*m)
     _, _, fa, _, _, _ = truth(*m)
     dd, _ = cf.kkt_forward_dynamics(P0, theta, dtheta, res.tau - fa)
-    np.testing.assert_allclose(dd, ddtheta, rtol=0, atol=1e-7 * (1 + np.abs(ddtheta).max()))
+    # every strategy puts tau exactly on the line (closed form, or proxsuite polished onto it):
+    # only rounding remains, amplified by the KKT matrix (condition ~1e3)
+    np.testing.assert_allclose(dd, ddtheta, rtol=0, atol=1e-10 * (1 + np.abs(ddtheta).max()))
     assert res.feasible(atol=1e-9)
 
 
@@ -167,7 +170,8 @@ def test_qp_with_active_limits_is_the_line_optimum(m, shrink, weights):
     assert res.status == "optimal"
     assert eq_error(Ga, b, res.tau) < 1e-9
     assert np.all(np.abs(res.tau) <= limit + 1e-9)
-    np.testing.assert_allclose(res.tau, best, rtol=0, atol=1e-6)
+    # polished onto the line at its active bound: exact up to rounding of s ~ 10 N m
+    np.testing.assert_allclose(res.tau, best, rtol=0, atol=1e-9)
     # never above any other feasible torque: a scan of the feasible segment
     for s in np.linspace(s_lo, s_hi, 101):
         other = tp + s * n
@@ -229,6 +233,37 @@ def test_failed_motor_at_a_two_chain_singularity_is_reported():
         assert not res.feasible()
 
 
+def test_failed_motor_3_on_the_circle_singular_infeasible_or_exact():
+    """Motor 3 failing at 3.4 s on circle-0.2: chains 1 and 2 cross their direct singularity (Lb1
+    parallel to Lb2, n_3 = 0). By hand, the two-chain torque is tp - (tp_3 / n_3) n, of norm
+    sqrt(|tp|^2 + (tp_3 / n_3)^2): "singular" where |n_3| < 1e-2 (amplification up to 100),
+    "infeasible" where it exceeds the 22.1 N m limit, else applied exactly. (With the former
+    tolerance 1e-6 the status never said "singular": 303 samples "infeasible", 0 "singular".)"""
+    traj = gpm.preset("circle-0.2")
+    jt = traj.joints(ROBOT)
+    counts = {"optimal": 0, "singular": 0, "infeasible": 0}
+    for name in ("qp", "minmax"):
+        d = make_distribution(name, ROBOT, failure=MotorFailure(2, 3.4))
+        for k in np.flatnonzero(traj.t >= 3.4)[::2]:
+            m = (jt.theta[k], jt.dtheta[k], jt.ddtheta[k])
+            _, _, _, _, tp, n = truth(*m)
+            res = d(*m, t=traj.t[k])
+            two = tp - tp[2] / n[2] * n
+            np.testing.assert_allclose(
+                np.linalg.norm(two), np.hypot(np.linalg.norm(tp), tp[2] / n[2]), rtol=1e-9
+            )
+            expected = (
+                "singular" if abs(n[2]) < 1e-2 else ("infeasible" if np.abs(two).max() > LIMIT else "optimal")
+            )
+            assert res.status == expected, (name, traj.t[k], n[2])
+            assert res.tau[2] == 0.0 and np.all(np.abs(res.tau) <= LIMIT + 1e-12)
+            if expected == "optimal":
+                np.testing.assert_allclose(res.tau, two, rtol=0, atol=1e-9)
+            counts[expected] += 1
+    # every sample after 3.4 s (reviewer's script): 74 singular, 235 infeasible of 1713
+    assert counts["singular"] > 0 and counts["infeasible"] > 0
+
+
 def test_rate_limit_binds_then_relaxes():
     jt = ROBOT.joint_trajectory(
         [[0.22, 0.26], [0.22, 0.26]], [[0.3, -0.1], [0.3, -0.1]], [[2.0, 3.0], [-6.0, 5.0]]
@@ -257,23 +292,142 @@ def test_rate_limit_binds_then_relaxes():
 
 
 # ------------------------------------------------------------------ preload
+MIN_NULL = 0.2  # the preload's default fading threshold on |n_i|
+
+
+def preload_need(tp, n, margin, min_null=MIN_NULL):
+    """The internal force s motor i asks for, by hand: sigma_i (tp_i + s n_i) >= margin with
+    sigma_i = sign(n_i) is s >= s_i = (margin - sigma_i tp_i) / |n_i|; below |n_i| = min_null a
+    positive s_i is weighted by w_i^2 = (|n_i| / min_null)^2 (controllers.preload)."""
+    s_i = (margin - np.sign(n) * tp) / np.abs(n)
+    w2 = np.minimum(1.0, np.abs(n) / min_null) ** 2
+    return np.max(np.where(s_i > 0, w2 * s_i, s_i))
+
+
 @PROPERTY
 @given(motions(), st.floats(0.1, 2.0))
 def test_preload_keeps_every_motor_away_from_zero_at_least_cost(m, margin):
     Ga, b, _, _, tp, n = truth(*m)
     res = make_distribution("preload", ROBOT, margin=margin)(*m)
-    pre = np.abs(n) >= 0.1
     sigma = np.sign(n)
-    s_min = np.max(((margin - sigma * tp) / np.abs(n))[pre]) if pre.any() else -np.inf
+    s_min = preload_need(tp, n, margin)
     s_lo, s_hi = box_interval(tp, n, -LIMIT, LIMIT)
     if max(s_min, s_lo) > s_hi:
         assert res.status == "relaxed"
+        np.testing.assert_allclose(res.tau, tp, rtol=0, atol=1e-9)  # limits not active: pinv
         return
-    assert res.status == "optimal"
     assert eq_error(Ga, b, res.tau) < 1e-9
-    assert np.all((sigma * res.tau)[pre] >= margin - 1e-9)
-    np.testing.assert_allclose(res.tau, tp + np.clip(0.0, max(s_min, s_lo), s_hi) * n, atol=1e-6)
-    assert res.internal >= -1e-9  # tension
+    # least cost |tau|^2 = |tp|^2 + s^2 on [max(s_min, s_lo), s_hi]
+    np.testing.assert_allclose(res.tau, tp + np.clip(0.0, max(s_min, s_lo), s_hi) * n, rtol=0, atol=1e-9)
+    met = sigma * res.tau >= margin - 1e-9
+    np.testing.assert_array_equal(res.preloaded, met)
+    assert res.status == ("optimal" if met.all() else "partial")
+    if np.abs(n).min() >= MIN_NULL:  # no fading: every margin met
+        assert res.status == "optimal"
+    assert res.internal >= -1e-9  # an internal force s >= 0 along n
+
+
+@pytest.fixture(scope="module")
+def circle_preload():
+    """The preload along circle-0.2 (nominal robot, default margin 0.5 N m), sample by sample."""
+    traj = gpm.preset("circle-0.2")
+    jt = traj.joints(ROBOT)
+    d = make_distribution("preload", ROBOT)
+    d.reset()
+    out = [d(jt.theta[k], jt.dtheta[k], jt.ddtheta[k], t=traj.t[k]) for k in range(len(traj.t))]
+    eqs = [truth(jt.theta[k], jt.dtheta[k], jt.ddtheta[k]) for k in range(len(traj.t))]
+    return out, eqs
+
+
+def test_preload_along_the_circle_states_every_missed_margin(circle_preload):
+    """Never "optimal" with a margin missed; missed margins only where |n_i| < min_null, where the
+    margin fades; torque steps bounded (the Coulomb steps of eq 33 are 0.72 N m in pinv; with the
+    former hard threshold on |n_i| the preload stepped by 2.2 N m where it switched motor 3's
+    margin off, and still reported "optimal")."""
+    results, eqs = circle_preload
+    tau = np.array([r.tau for r in results])
+    statuses = [r.status for r in results]
+    assert set(statuses) == {"optimal", "partial"}
+    for r, (Ga, b, _, _, tp, n) in zip(results, eqs, strict=True):
+        # by hand (limits far: peak < 6 N m): tau = tp + max(0, s_min) n
+        np.testing.assert_allclose(r.tau, tp + max(0.0, preload_need(tp, n, 0.5)) * n, rtol=0, atol=1e-9)
+        met = np.sign(n) * r.tau >= 0.5 - 1e-9
+        np.testing.assert_array_equal(r.preloaded, met)
+        assert r.status == ("optimal" if met.all() else "partial")
+        assert np.all(np.abs(n)[~met] < MIN_NULL)
+        assert eq_error(Ga, b, r.tau) < 1e-9 and np.all(np.abs(r.tau) <= LIMIT)
+    assert np.mean([s == "optimal" for s in statuses]) > 0.85  # measured 0.862
+    steps = np.abs(np.diff(tau, axis=0)).max()
+    assert steps < 1.2  # measured 1.159 N m (1.602 with min_null = 0.1)
+    assert np.abs(tau).max() < 6.0  # measured 5.86 N m (8.16 with min_null = 0.1)
+
+
+def test_preload_with_a_rate_limit_keeps_the_rate_and_reaches_the_margins(circle_preload):
+    """Rate limit 20 N m/s: it is kept except where the feed-forward itself jumps (Coulomb),
+    the margins are approached at the largest rate (before: both dropped, 3424 of 3425 samples
+    plain pinv, rates up to 1049 N m/s)."""
+    traj = gpm.preset("circle-0.2")
+    jt = traj.joints(ROBOT)
+    rate, dt = 20.0, 0.002
+    d = make_distribution("preload", ROBOT, rate_limit=rate)
+    d.reset()
+    res = [d(jt.theta[k], jt.dtheta[k], jt.ddtheta[k], t=traj.t[k]) for k in range(len(traj.t))]
+    free, eqs = circle_preload
+    steps = np.abs(np.diff([r.tau for r in res], axis=0)).max(axis=1)
+    kept = np.array([r.status != "relaxed" for r in res[1:]])
+    assert np.all(steps[kept] <= rate * dt + 1e-9)
+    assert kept.mean() > 0.99  # measured 20 relaxed samples of 3424
+    for k in range(1, len(res)):
+        Ga, b, _, _, tp, n = eqs[k]
+        r, prev = res[k], res[k - 1].tau
+        assert eq_error(Ga, b, r.tau) < 1e-9
+        lo, hi = np.maximum(-LIMIT, prev - rate * dt), np.minimum(LIMIT, prev + rate * dt)
+        s_lo, s_hi = box_interval(tp, n, lo, hi)
+        if r.status == "relaxed":  # the rate box misses the new solution line entirely
+            assert s_lo > s_hi
+            continue
+        s_min = preload_need(tp, n, 0.5)
+        if s_min > s_hi:  # short of the margins: the largest internal force the rate box allows
+            assert r.status == "partial"
+            np.testing.assert_allclose(n @ r.tau, s_hi, rtol=0, atol=1e-9)
+        else:
+            np.testing.assert_allclose(
+                r.tau, tp + np.clip(0.0, max(s_min, s_lo), s_hi) * n, rtol=0, atol=1e-9
+            )
+    # once caught up, the rate-limited preload is the free one
+    late = [k for k in range(len(res)) if res[k].status == "optimal"]
+    assert len(late) > 0.8 * len(res)
+    np.testing.assert_allclose(
+        np.array([res[k].tau for k in late]), np.array([free[k].tau for k in late]), rtol=0, atol=1e-8
+    )
+
+
+def test_preload_rate_limit_priorities_by_hand():
+    """n = (1, 1, 1)/sqrt 3, tau = tp + u (1, 1, 1) (u = s / sqrt 3), margin 0.5 on every motor.
+    Sample 1, tp = (1, 1, -2): motor 3 needs u >= 2.5, tau1 = (3.5, 3.5, 0.5). Sample 2,
+    tp = (2, 2, -4): the margins need u >= 4.5. With a step of 2 N m per sample the rate box holds
+    u in [2.5, 3.5]: it is kept and u = 3.5, tau = (5.5, 5.5, -0.5), "partial" (motor 3 short).
+    With 1 N m the box misses the line (|u - 1.5| <= 1 and |u - 4.5| <= 1): rate dropped,
+    margins kept, u = 4.5, tau = (6.5, 6.5, 0.5), "relaxed"."""
+    Ga = np.array([[1.0, 0.0], [-1.0, 1.0], [0.0, -1.0]])  # G_a^T (1, 1, 1) = 0
+    n = np.ones(3) / np.sqrt(3.0)
+
+    def eq(tp):
+        tp = np.array(tp)
+        return FeedForwardEquation(Ga, Ga.T @ tp, n, np.zeros(6), np.zeros(3), tp)
+
+    for step, tau2, status, met in (
+        (2.0, [5.5, 5.5, -0.5], "partial", [True, True, False]),
+        (1.0, [6.5, 6.5, 0.5], "relaxed", [True, True, True]),
+    ):
+        d = make_distribution("preload", ROBOT, rate_limit=step / 0.002)
+        first = d.solve(eq([1.0, 1.0, -2.0]), 0.0)
+        np.testing.assert_allclose(first.tau, [3.5, 3.5, 0.5], rtol=0, atol=1e-9)
+        assert first.status == "optimal" and first.preloaded.all()
+        res = d.solve(eq([2.0, 2.0, -4.0]), 0.002)
+        np.testing.assert_allclose(res.tau, tau2, rtol=0, atol=1e-9)
+        assert res.status == status and res.preloaded.tolist() == met
+        assert res.residual < 1e-12
 
 
 def test_preload_beyond_the_limits_is_relaxed():
@@ -281,8 +435,8 @@ def test_preload_beyond_the_limits_is_relaxed():
         x[0] for x in ROBOT.joint_trajectory([[0.22, 0.26]], [[0.3, -0.1]], [[2.0, 3.0]])
     )
     res = make_distribution("preload", ROBOT, margin=30.0)(theta, dtheta, ddtheta)
-    assert res.status == "relaxed"
-    np.testing.assert_allclose(res.tau, S["pinv"](theta, dtheta, ddtheta).tau, atol=1e-8)
+    assert res.status == "relaxed" and not res.preloaded.any()
+    np.testing.assert_allclose(res.tau, S["pinv"](theta, dtheta, ddtheta).tau, rtol=0, atol=1e-12)
 
 
 # ------------------------------------------------------------------ minmax
@@ -292,10 +446,17 @@ def test_minmax_is_the_smallest_peak_on_the_line(m):
     Ga, b, _, _, tp, n = truth(*m)
     res = WIDE["minmax"](*m)
     peak = np.abs(res.tau).max()
-    span = 3.0 * np.abs(tp).max() + 1.0  # |s| beyond this only raises the peak
-    grid = np.linspace(-span, span, 600001)  # brute-force scan
-    scan = np.abs(tp[None] + grid[:, None] * n[None]).max(axis=1).min()
-    assert scan - (grid[1] - grid[0]) <= peak <= scan + 1e-12
+    # f(s) = max_i |tp_i + s n_i| is convex piecewise linear: its minimum is at a crossing of two
+    # of the six lines +/-(tp_i + s n_i), s = -(tp_i -/+ tp_j) / (n_i -/+ n_j) (i = j: tp_i + s n_i = 0)
+    pairs = [(i, j, sg) for i in range(3) for j in range(i, 3) for sg in (1, -1) if i < j or sg == 1]
+    cand = np.array(
+        [-(tp[i] + sg * tp[j]) / (n[i] + sg * n[j]) for i, j, sg in pairs if n[i] + sg * n[j] != 0]
+    )
+    f = np.abs(tp[None] + cand[:, None] * n[None]).max(axis=1)
+    np.testing.assert_allclose(peak, f.min(), rtol=1e-12, atol=0)
+    s_star = n @ res.tau  # and a local (so global) minimum: f rises on both sides
+    for h in (1e-6, -1e-6):
+        assert np.abs(tp + (s_star + h) * n).max() >= peak - 1e-12
     assert peak <= np.abs(S["pinv"](*m).tau).max() + 1e-12
     # the paper's torque is not an exact feed-forward; its projection on the line is
     paper = S["paper"](*m).tau
@@ -321,6 +482,51 @@ def test_minmax_raw_paper_torque_can_have_the_lower_peak():
     assert np.abs(paper.tau).max() < np.abs(free.tau).max()
 
 
+# ------------------------------------------------------------------ comparison statistics
+@pytest.fixture(scope="module")
+def line_truth():
+    """line-0.5 on the control grid: the desired motion and truth() (tp, n) at every sample."""
+    traj = gpm.preset("line-0.5")
+    jt = traj.joints(ROBOT)
+    rows = [truth(jt.theta[k], jt.dtheta[k], jt.ddtheta[k]) for k in range(len(traj.t))]
+    return traj, np.array([r[4] for r in rows]), np.array([r[5] for r in rows])
+
+
+def test_compare_distributions_statistics_against_closed_form(line_truth):
+    traj, tp, n = line_truth
+    c = compare_distributions(ROBOT, traj, ["pinv", "preload"], simulate=False)
+    np.testing.assert_allclose(c.t, traj.t, rtol=0, atol=1e-12)
+    pinv, pre = c.stats["pinv"], c.stats["preload"]
+    np.testing.assert_allclose(c.torques["pinv"], tp, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(pinv.rms, np.sqrt(np.mean(tp**2, axis=0)), rtol=1e-10)
+    np.testing.assert_allclose(pinv.peak, np.abs(tp).max(axis=0), rtol=1e-10)
+    np.testing.assert_allclose(pinv.energy, np.sum(tp**2) * 0.002, rtol=1e-10)  # ZOH: sum tau^2 T
+    assert pinv.internal_max < 1e-12 and pinv.violations == 0 and pinv.max_residual < 1e-12
+    # preload: by hand, tau = tp + max(0, s_min) n (limits not reached on this line)
+    s = np.array([max(0.0, preload_need(tp[k], n[k], 0.5)) for k in range(len(tp))])
+    tau = c.torques["preload"]
+    np.testing.assert_allclose(tau, tp + s[:, None] * n, rtol=0, atol=1e-9)
+    internal = np.einsum("ij,ij->i", n, tau)
+    np.testing.assert_allclose(pre.internal_rms, np.sqrt(np.mean(internal**2)), rtol=1e-9)
+    np.testing.assert_allclose(pre.internal_max, np.abs(internal).max(), rtol=1e-9)
+    np.testing.assert_allclose(pre.energy, np.sum(tau**2) * 0.002, rtol=1e-10)
+    assert pre.violations == 0 and sum(pre.statuses.values()) == len(tp)
+    assert pre.rmse != pre.rmse  # nan: not simulated
+    assert "RMSE mm" in c.table() and "nan" not in c.table()
+
+
+def test_compare_distributions_counts_limit_violations(line_truth):
+    """Limit 0.8 N m: pinv reports the limit without enforcing it; a sample violates when some
+    |tp_i| > 0.8 + 1e-9 (counted by hand); qp never exceeds it (infeasible samples fall back)."""
+    traj, tp, _ = line_truth
+    c = compare_distributions(ROBOT, traj, ["pinv", "qp"], limit=0.8, simulate=False)
+    by_hand = int(np.count_nonzero(np.any(np.abs(tp) > 0.8 + 1e-9, axis=1)))
+    assert 0 < by_hand < len(tp)
+    assert c.stats["pinv"].violations == by_hand
+    assert c.stats["qp"].violations == 0
+    np.testing.assert_allclose(c.limit, 0.8, rtol=0)
+
+
 # ------------------------------------------------------------------ records and bad input
 def test_result_feasibility_check():
     ok = DistributionResult(
@@ -335,27 +541,35 @@ def test_result_feasibility_check():
 
 
 def test_bad_input_is_named():
-    with pytest.raises(gpm.InputError, match="unknown distribution strategy 'lsq'"):
+    with pytest.raises(gpm.InputError, match=r"unknown distribution strategy 'lsq'; valid: paper, pinv"):
         make_distribution("lsq", ROBOT)
-    with pytest.raises(gpm.InputError, match="limit"):
+    with pytest.raises(gpm.InputError, match=r"limit=-1\.0 N m must be finite and > 0"):
         make_distribution("qp", ROBOT, limit=-1.0)
-    with pytest.raises(gpm.InputError, match="does not model a failed motor"):
+    with pytest.raises(gpm.InputError, match=r"strategy 'pinv' does not model a failed motor; use qp"):
         make_distribution("pinv", ROBOT, failure=MotorFailure(0, 0.0))
-    with pytest.raises(gpm.InputError, match="motor must be 0, 1 or 2"):
+    with pytest.raises(
+        gpm.InputError, match=r"failure=MotorFailure\(motor=3, time=0\.0\): motor must be 0, 1 or 2"
+    ):
         make_distribution("qp", ROBOT, failure=MotorFailure(3, 0.0))
-    with pytest.raises(gpm.InputError, match="weights"):
+    with pytest.raises(gpm.InputError, match=r"weights=\(1\.0, -1\.0, 1\.0\) must be 3 positive values"):
         make_distribution("qp", ROBOT, weights=(1.0, -1.0, 1.0))
-    with pytest.raises(gpm.InputError, match="margin"):
+    with pytest.raises(gpm.InputError, match=r"margin=-1\.0 N m must be finite and >= 0"):
         make_distribution("preload", ROBOT, margin=-1.0)
-    with pytest.raises(gpm.InputError, match="rate_limit"):
+    with pytest.raises(gpm.InputError, match=r"min_null=0\.0 must be in \(0, 1\)"):
+        make_distribution("preload", ROBOT, min_null=0.0)
+    with pytest.raises(gpm.InputError, match=r"rate_limit=0\.0 N m/s must be finite and > 0"):
         make_distribution("qp", ROBOT, rate_limit=0.0)
+    with pytest.raises(gpm.InputError, match=r"singular_tol=1\.5 must be a \|n_j\| threshold in \[0, 1\)"):
+        make_distribution("qp", ROBOT, singular_tol=1.5)
     theta = cf.ik(P0, np.array([0.2165, 0.25]))
-    with pytest.raises(gpm.InputError, match="NaN"):
+    with pytest.raises(gpm.InputError, match=r"dtheta contains NaN or inf \(first at index \(0,\)\)"):
         S["qp"](theta, np.full(6, np.nan), np.zeros(6))
-    with pytest.raises(gpm.InputError, match="shape"):
+    with pytest.raises(gpm.InputError, match=r"theta must have shape \(6,\), got \(3,\)"):
         S["qp"](theta[:3], np.zeros(6), np.zeros(6))
     stretched = np.array([0.3, 0.0, 0.0, 0.3, 0.0, 0.0])  # chain 1 straight: singular
-    with pytest.raises(gpm.SingularityError):
+    with pytest.raises(
+        gpm.SingularityError, match=r"chain 1 is at an inverse singularity .*\|sin\(tb1 - ta1\)\|=0 < tol"
+    ):
         S["qp"](stretched, np.zeros(6), np.zeros(6))
 
 

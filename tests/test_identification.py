@@ -23,8 +23,10 @@ from identification import inertial
 from identification.excitation import excitation_trajectory
 from identification.experiment import IdentificationReport, identify
 from identification.full import full_equations, identify_full
+from identification.measured import identify_log
 from identification.paper import identify_paper, paper_equations
-from identification.samples import from_simulation
+from identification.runlog import RunLog
+from identification.samples import from_log, from_simulation
 
 P0 = gpm.GPM2002
 TRUTH = {
@@ -201,6 +203,33 @@ def test_report_as_dict_is_json_with_the_documented_keys(measured_report):
     assert set(d["timing_s"]) >= {"simulate", "prepare", "paper", "full", "identify"}
     table = measured_report.table()
     assert "fv" in table and "d + fs" in table and "d - fs" in table and "k (shared)" in table
+
+
+def test_measured_deviations_cover_the_errors(measured_report):
+    """Newey-West deviations (filter-correlated residuals): on the circle, every error of the base
+    parameters and of k is within 4 of them (at the time of writing: 2.3 and 1.4; the white
+    deviations, about 3 times smaller, gave 7.2 and 4.6)."""
+    d = measured_report.as_dict()
+    z_base = [b["z"] for b in d["full_method"]["base_parameters"]]
+    assert max(abs(z) for z in z_base) < 4
+    assert abs(d["paper_method"]["z"]["k"]) < 4 and abs(d["full_method"]["k_z"]) < 4
+    p = measured_report.paper
+    assert p.lags is not None and 10 <= p.lags <= 60  # about 1 / cut-off = 25 samples
+    assert p.std[0] > 1.5 * p.white_std[0]
+    assert "Newey-West" in d["paper_method"]["std_kind"] and "Newey-West" in measured_report.table()
+
+
+def test_identify_log_equals_from_log_then_both_methods_with_measured_defaults(robot, circle_run):
+    log = RunLog.from_simulation(circle_run[0])
+    report = identify_log(log, robot, source="run.csv")
+    samples = from_log(log, robot)
+    np.testing.assert_array_equal(report.paper.p, identify_paper(robot, samples, velocity_threshold=0.1).p)
+    np.testing.assert_array_equal(report.full.x, identify_full(robot, samples, velocity_threshold=0.1).x)
+    d = json.loads(json.dumps(report.as_dict()))
+    assert d["log"] == "run.csv" and d["log_samples"] == len(log) and d["samples"] == len(samples)
+    np.testing.assert_allclose(d["paper_method"]["k"], K_TABLE2, rtol=0.02)
+    assert set(d["full_method"]["estimate"]) == set(report.full.names)
+    assert "run.csv" in report.table() and "k (shared)" in report.table()
 
 
 def test_identify_needs_a_controller_and_one_trajectory(robot):

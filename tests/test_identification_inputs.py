@@ -7,6 +7,8 @@ States here come from the analytic kinematics of end-effector paths (eqs 1-4 dif
 from __future__ import annotations
 
 import math
+import warnings
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -18,6 +20,7 @@ from identification.lstsq import IdentificationWarning
 from identification.paper import identify_paper
 from identification.runlog import CSV_HEADER, RunLog
 from identification.samples import Samples, from_log
+from identification.stacking import DEFAULT_VELOCITY_THRESHOLD, MEASURED_VELOCITY_THRESHOLD
 
 
 @pytest.fixture(scope="module")
@@ -65,6 +68,68 @@ def test_runlog_file_errors(tmp_path):
     np.savez(tmp_path / "bad.npz", t=np.zeros(3))
     with pytest.raises(gpm.InputError, match=r"lacks the arrays \['command', 'theta_a'\]"):
         RunLog.load(tmp_path / "bad.npz")
+
+
+# ------------------------------------------------------------------ saturation
+def test_runlog_of_a_simulation_keeps_the_applied_command():
+    """The log holds what the board output: the controller's command clipped to the DAC limit."""
+    u = np.array([[100.0, -50000.0, 40000.0], [0.0, 1.0, -2.0], [32767.0, -32768.0, 5.0]])
+    fake = SimpleNamespace(
+        t=np.arange(3) * 0.002, theta_a_measured=np.zeros((3, 3)), command=u, plant=gpm.PlantParams()
+    )
+    expected = np.array([[100.0, -32767.0, 32767.0], [0.0, 1.0, -2.0], [32767.0, -32767.0, 5.0]])
+    np.testing.assert_array_equal(RunLog.from_simulation(fake).command, expected)
+    fake.applied_command = np.ones((3, 3))  # the simulator's record takes precedence
+    np.testing.assert_array_equal(RunLog.from_simulation(fake).command, np.ones((3, 3)))
+
+
+def test_a_real_simulation_logs_clipped_commands(robot):
+    traj = gpm.preset("circle-0.2")
+    plant = gpm.PlantParams(command_limit=200.0)
+    kp = 5e5  # counts/rad: a P controller that saturates on the initial error
+    ref = traj.joints(robot).theta[0, :3]
+    result = gpm.simulate(robot, lambda t, th: kp * (ref + 0.01 - th), 0.05, p0=traj.p[0], plant=plant)
+    assert np.max(np.abs(result.command)) > 200.0
+    np.testing.assert_array_equal(RunLog.from_simulation(result).command, np.clip(result.command, -200, 200))
+
+
+def test_from_log_drops_saturated_samples_and_their_filter_window(robot):
+    jt = gpm.preset("circle-0.2").joints(robot)
+    n = jt.theta.shape[0]
+    u = np.random.default_rng(2).normal(0.0, 100.0, (n, 3))
+    u[1000, 1] = 500.0
+    u[2000:2003, 2] = -600.0
+    log = RunLog(np.arange(n) * 0.002, jt.theta[:, :3], u)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plain = from_log(log, robot, command_limit=1e4)  # nothing at the limit: no warning
+    with pytest.warns(IdentificationWarning, match=rf"4 of {n} logged samples have a command at or beyond"):
+        s = from_log(log, robot, command_limit=500.0)
+    n_trim = 50  # 2 / cutoff = 0.1 s at 2 ms; the window is the trim width on each side
+    expected = np.ones(n, dtype=bool)
+    expected[:n_trim] = expected[n - n_trim :] = False
+    expected[1000 - n_trim : 1000 + n_trim + 1] = False
+    expected[2000 - n_trim : 2002 + n_trim + 1] = False
+    np.testing.assert_array_equal(s.t, log.t[expected])
+    assert len(plain) == n - 2 * n_trim and s.measured and plain.measured
+    with pytest.raises(gpm.InputError, match=r"command_limit=0.0 counts must be > 0"):
+        from_log(log, robot, command_limit=0.0)
+
+
+def test_velocity_threshold_default_follows_the_kind_of_samples(robot):
+    """Samples from a log (filtered) drop |dta_i| <= 0.1 rad/s by default, exact ones <= 0.02."""
+    jt = gpm.preset("circle-0.2").joints(robot)
+    n = jt.theta.shape[0]
+    u = np.random.default_rng(3).normal(0.0, 100.0, (n, 3))
+    measured = from_log(RunLog(np.arange(n) * 0.002, jt.theta[:, :3], u), robot)
+    exact = _samples(robot, gpm.preset("circle-0.2"))
+    assert measured.measured and not exact.measured
+    assert measured.select(np.arange(5)).measured
+    for s, threshold in ((measured, MEASURED_VELOCITY_THRESHOLD), (exact, DEFAULT_VELOCITY_THRESHOLD)):
+        expected = int(np.sum(np.all(np.abs(s.dtheta[:, :3]) > threshold, axis=1)))
+        assert identify_paper(robot, s).n_samples == expected
+        assert identify_full(robot, s).n_samples == expected
+    assert MEASURED_VELOCITY_THRESHOLD == 0.1 and DEFAULT_VELOCITY_THRESHOLD == 0.02
 
 
 # ------------------------------------------------------------------ bad input

@@ -119,8 +119,9 @@ def idle(t: float, theta_a: np.ndarray) -> tuple[float, float, float]:
 def test_energy_conserved_without_torque_and_friction(robot: gpm.Robot, dp) -> None:
     """Free motion: E = 1/2 dtheta^T M dtheta constant (the constraint force does no work, A dtheta = 0).
 
-    Uses integrator="rk4" (default Baumgarte gains w = 20 rad/s): semi-implicit Euler's energy error
-    oscillates at O(dt), about 2e-3 relative at 0.5 ms, above the 1e-6 required.
+    Uses integrator="rk4" (default Baumgarte gains w = 20 rad/s): the default "euler" plant's energy
+    error is O(dt), about 2e-3 relative at 0.5 ms (test_euler_energy_error_is_first_order), above
+    the 1e-6 required here.
     """
     theta0 = robot.inverse_kinematics(P0)
     dtheta0 = cf.velocity_map(robot.params, theta0) @ np.array(dp)  # 0.6 m/s, joint rates ~3 rad/s
@@ -134,12 +135,28 @@ def test_energy_conserved_without_torque_and_friction(robot: gpm.Robot, dp) -> N
     assert np.max(np.abs(res.p - res.p[0])) > 0.05  # it moved [m]
 
 
+@pytest.mark.parametrize("dp", [(0.5, -0.3), (-0.2, 0.6)])
+def test_euler_energy_error_is_first_order(robot: gpm.Robot, dp) -> None:
+    """The default "euler" plant in free motion (no torque, no friction) over 2 s: the relative
+    energy error stays below 9 dt [dt in s] (4.5e-3 at 0.5 ms; measured 1.6e-3 and 2.2e-3) and
+    halves with dt (first order; measured ratios 1.93 and 1.99)."""
+    theta0 = robot.inverse_kinematics(P0)
+    dtheta0 = cf.velocity_map(robot.params, theta0) @ np.array(dp)
+    errors = []
+    for dt in (0.5e-3, 0.25e-3):
+        res = simulate(robot, idle, 2.0, theta0=theta0, dtheta0=dtheta0, plant=PlantParams(**IDEAL, dt=dt))
+        E = kinetic_energy(robot.params, res.theta, res.dtheta)
+        errors.append(np.max(np.abs(E / E[0] - 1.0)))
+        assert errors[-1] < 9.0 * dt
+    assert 1.7 < errors[0] / errors[1] < 2.3
+
+
 @pytest.mark.parametrize("integrator", ["euler", "rk4"])
 def test_energy_never_increases_with_friction(robot: gpm.Robot, integrator: str) -> None:
     """Table 2 friction without the zero drift d (a board offset that does work): E never rises.
 
     Margin: while E > 1e-3 E0 friction removes at least 7 % of E per 2 ms sample, against a
-    per-sample energy error of at most 1.3e-4 E0 (Euler) or 7e-9 E0 (RK4) without friction; the
+    per-sample energy error of at most 2.3e-5 E0 (Euler) or 1.2e-10 E0 (RK4) without friction; the
     tolerance 1e-12 E0 only absorbs rounding once the robot has stopped (E ~ 1e-27 E0).
     """
     theta0 = robot.inverse_kinematics(P0)
@@ -182,7 +199,8 @@ def test_matches_closed_form_integration_under_open_loop_torque(robot: gpm.Robot
 
 
 def test_euler_converges_to_the_closed_form_at_first_order(robot: gpm.Robot) -> None:
-    """Semi-implicit Euler is first order: halving dt halves the error against the same reference."""
+    """The "euler" plant is first order: halving dt halves the error against the same reference
+    (measured 6.3e-5 rad at 0.5 ms, ratio 2.004; semi-implicit Euler's was 3.7e-4 rad)."""
     theta0, ref = reference_zoh()
     errors = [
         np.max(
@@ -193,8 +211,30 @@ def test_euler_converges_to_the_closed_form_at_first_order(robot: gpm.Robot) -> 
         )
         for dt in (0.5e-3, 0.25e-3)
     ]
-    assert errors[0] < 1e-2
+    assert errors[0] < 1.3e-4
     assert 1.7 < errors[0] / errors[1] < 2.3
+
+
+def test_euler_samples_are_not_ahead_of_the_held_command(robot: gpm.Robot) -> None:
+    """From rest under a constant held torque the sampled displacement equals the closed form's
+    (scipy on eqs 15-20) within 1e-5 relative after 1, 2 and 5 control periods (measured 3e-7 to
+    1.4e-6): the trapezoid q update does not run h/2 ahead of the zero-order hold, as semi-implicit
+    Euler did (ratios ((t + h/2) / t)^2 = 1.25, 1.125, 1.05)."""
+    theta0 = cf.ik(gpm.GPM2002, P0)
+    tau = np.array([0.3, -0.2, 0.25, 0.0, 0.0, 0.0])  # [N m]
+
+    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[6:], cf.kkt_forward_dynamics(gpm.GPM2002, x[:6], x[6:], tau)[0]])
+
+    t_k = np.array([1, 2, 5]) * T
+    tol = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14}
+    ref = solve_ivp(rhs, (0.0, t_k[-1]), np.concatenate([theta0, np.zeros(6)]), t_eval=t_k, **tol).y[:6].T
+    res = simulate(robot, lambda t, y: tau[:3] * K, 5 * T, theta0=theta0, plant=PlantParams(**IDEAL))
+    moved, expected = res.theta[[1, 2, 5]] - theta0, ref - theta0
+    np.testing.assert_allclose(
+        np.linalg.norm(moved, axis=1) / np.linalg.norm(expected, axis=1), 1.0, rtol=1e-5, atol=0
+    )
+    np.testing.assert_allclose(moved, expected, rtol=0, atol=1e-5 * np.max(np.abs(expected)))
 
 
 C_PASSIVE = np.array([0.02, 0.01, 0.015])  # elbow viscous coefficients [N m s/rad]
@@ -265,6 +305,10 @@ def test_saturation_clips_commands_at_the_limit(robot: gpm.Robot) -> None:
     res = simulate(robot, huge, 0.02, theta0=theta0, plant=plant)
     np.testing.assert_array_equal(res.command[:, :2], [[1e9, -1e9]] * len(res.t))
     np.testing.assert_array_equal(res.tau, [[32767 / K, -32767 / K, 10.0 / K]] * len(res.t))
+    # what the board output: the DAC's +-32767, not the controller's +-1e9
+    np.testing.assert_array_equal(res.applied_command, [[32767.0, -32767.0, 10.0]] * len(res.t))
+    np.testing.assert_allclose(res.applied_command / K, res.tau, rtol=1e-15, atol=0)
+    assert not res.applied_command.flags.writeable
     np.testing.assert_array_equal(
         res.theta, simulate(robot, at_limit, 0.02, theta0=theta0, plant=plant).theta
     )
@@ -273,6 +317,7 @@ def test_saturation_clips_commands_at_the_limit(robot: gpm.Robot) -> None:
     np.testing.assert_array_equal(clipped.theta, res.theta)
     free = simulate(robot, over, 0.02, theta0=theta0, plant=PlantParams(**IDEAL))
     np.testing.assert_array_equal(free.tau[:, :2], [[5e4 / K, -5e4 / K]] * len(res.t))
+    np.testing.assert_array_equal(free.applied_command, free.command)  # no limit: nothing clipped
     assert np.max(np.abs(free.theta - res.theta)) > 1e-3
 
 

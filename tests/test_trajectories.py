@@ -90,14 +90,15 @@ def test_line_dwell_holds_the_end() -> None:
 
 
 # ---------------------------------------------------------------------------- circle
+@pytest.mark.parametrize("direction", [1, -1])
 @pytest.mark.parametrize("speed", [0.2, 0.5])
-def test_circle_radius_speed_and_laps(speed: float) -> None:
-    traj = tj.circle(speed=speed, laps=3.0, ramp=0.25)
+def test_circle_radius_speed_and_laps(speed: float, direction: int) -> None:
+    traj = tj.circle(speed=speed, laps=3.0, ramp=0.25, direction=direction)
     r = np.hypot(*(traj.p - CENTRE).T)
     np.testing.assert_allclose(r, 0.070, rtol=0, atol=1e-15)
-    # tangent, anticlockwise: dp = v e_t with e_t = (-(y - yc), x - xc) / R
+    # tangent: dp = direction v e_t with the anticlockwise e_t = (-(y - yc), x - xc) / R
     et = np.stack([-(traj.p[:, 1] - CENTRE[1]), traj.p[:, 0] - CENTRE[0]], axis=1) / 0.070
-    np.testing.assert_allclose(traj.dp, traj.speed[:, None] * et, atol=1e-15)
+    np.testing.assert_allclose(traj.dp, direction * traj.speed[:, None] * et, atol=1e-15)
     cruise = (traj.t >= 0.25) & (traj.t <= traj.duration - 0.25 - traj.period)
     np.testing.assert_allclose(traj.speed[cruise], speed, rtol=1e-12)
     # the cosine ramp: v = V (1 - cos(pi t / T_r)) / 2, from and to rest
@@ -110,14 +111,16 @@ def test_circle_radius_speed_and_laps(speed: float) -> None:
     arrival = 3 * 2 * math.pi * 0.070 / speed + 0.25
     assert arrival - 1e-12 <= traj.duration < arrival + traj.period
     np.testing.assert_allclose(traj.p[-1], traj.p[0], atol=1e-15)
-    # total angle swept = 3 turns (unwrapped)
+    # total angle swept = 3 turns (unwrapped), anticlockwise for direction 1
     phi = np.unwrap(np.arctan2(traj.p[:, 1] - CENTRE[1], traj.p[:, 0] - CENTRE[0]))
-    assert phi[-1] - phi[0] == pytest.approx(6 * math.pi, abs=1e-9)
+    assert phi[-1] - phi[0] == pytest.approx(direction * 6 * math.pi, abs=1e-9)
+    assert np.all(direction * np.diff(phi) >= 0.0)
 
 
-def test_circle_finite_differences() -> None:
+@pytest.mark.parametrize("direction", [1, -1])
+def test_circle_finite_differences(direction: int) -> None:
     """Smooth pieces: central differences within h^2/6 |p'''| and h^2/12 |p''''| of dp, ddp."""
-    traj = tj.circle(speed=0.5, laps=1.0, ramp=0.1, period=1e-4)
+    traj = tj.circle(speed=0.5, laps=1.0, ramp=0.1, period=1e-4, direction=direction)
     h, V, Tr = traj.period, 0.5, 0.1
     dp_fd, ddp_fd = central_differences(traj)
     ddp_from_dp = (traj.dp[2:] - traj.dp[:-2]) / (2 * h)
@@ -135,12 +138,25 @@ def test_circle_finite_differences() -> None:
     np.testing.assert_allclose(ddp_fd[near], traj.ddp[1:-1][near], rtol=0, atol=h * dj)
 
 
-def test_circle_jump_start_when_no_ramp() -> None:
-    traj = tj.circle(speed=0.2, laps=1.0, ramp=0.0)
-    moving = traj.t <= 2 * math.pi * 0.07 / 0.2
-    assert np.count_nonzero(~moving) <= 1  # the sample after the arrival, at rest
-    np.testing.assert_allclose(traj.speed[moving], 0.2, rtol=1e-12)  # moving from t = 0: a jump
-    np.testing.assert_allclose(np.hypot(*traj.ddp[moving].T), 0.2**2 / 0.07, rtol=1e-12)  # centripetal
+@pytest.mark.parametrize("direction", [1, -1])
+@pytest.mark.parametrize(("speed", "laps"), [(0.2, 1.0), (0.07 * math.pi, 0.5)])
+def test_circle_jump_start_when_no_ramp(speed: float, laps: float, direction: int) -> None:
+    """ramp=0 starts and ends moving: every sample at V, the last one too, whether the arc's end
+    T = 2 pi R laps / V falls between samples (0.2 m/s: T = 2.1991 s, t_N = 2.2 s) or on one
+    (0.22 m/s, half a lap: T = 1 s); dp stays the derivative of p up to the end."""
+    traj = tj.circle(speed=speed, laps=laps, ramp=0.0, direction=direction)
+    h, R, T = traj.period, 0.07, 2 * math.pi * 0.07 * laps / speed
+    assert T - 1e-12 <= traj.duration < T + h
+    np.testing.assert_allclose(traj.speed, speed, rtol=1e-12)  # moving from t = 0: a jump, to t_N
+    np.testing.assert_allclose(np.hypot(*traj.ddp.T), speed**2 / R, rtol=1e-12)  # centripetal
+    # chords against the mean tangent: uniform circular motion, within V (V h / R)^2
+    chords = np.diff(traj.p, axis=0) / h
+    np.testing.assert_allclose(
+        chords, (traj.dp[1:] + traj.dp[:-1]) / 2, rtol=0, atol=speed * (speed * h / R) ** 2
+    )
+    # the last sample is at most V h past the arc's end (the start after whole laps)
+    end = CENTRE + R * np.array([math.sin(2 * math.pi * laps * direction), -math.cos(2 * math.pi * laps)])
+    assert np.hypot(*(traj.p[-1] - end)) <= speed * (traj.duration - T) * (1 + 1e-9) + 1e-15
 
 
 # ---------------------------------------------------------------------------- presets
@@ -183,15 +199,25 @@ def test_joints_through_the_robot(robot: gpm.Robot) -> None:
 
 
 # ---------------------------------------------------------------------------- sample()
-def test_sample_on_grid_between_and_outside() -> None:
+@pytest.mark.parametrize("generated", [True, False])
+def test_sample_on_grid_between_and_outside(generated: bool) -> None:
+    """Between samples, against the exact samples of a finer grid: the generator's own trajectory
+    is exact (1e-15), a hand-made copy (``_replace``) interpolates within the stated error."""
     traj = tj.circle(speed=0.5, laps=1.0, ramp=0.1, period=0.002)
     fine = tj.circle(speed=0.5, laps=1.0, ramp=0.1, period=0.001)
+    if not generated:
+        traj = traj._replace()
+        assert not hasattr(traj, "evaluate")
     p, dp, ddp = traj.sample(traj.t[7])
     np.testing.assert_array_equal(p, traj.p[7])
     np.testing.assert_array_equal(ddp, traj.ddp[7])
+    np.testing.assert_array_equal(traj.sample(traj.t[5:9])[1], traj.dp[5:9])  # grid times: the samples
     # midpoints, against the exact samples of the finer grid
     mid = fine.t[1:-1:2]
     p, dp, ddp = traj.sample(mid)
+    if generated:
+        for got, want in zip((p, dp, ddp), (fine.p, fine.dp, fine.ddp), strict=True):
+            np.testing.assert_allclose(got, want[1:-1:2], rtol=0, atol=1e-12)
     h, T = traj.period, 2 * math.pi * 0.07 / 0.5 + 0.1
     dj = 0.5 * math.pi**2 / (2 * 0.1**2)  # jerk jump where a ramp starts or ends [m/s^3]
     near = np.min(np.abs(mid[:, None] - np.array([0.0, 0.1, T - 0.1, T])[None]), axis=1) < h
@@ -212,6 +238,43 @@ def test_sample_on_grid_between_and_outside() -> None:
     np.testing.assert_array_equal(p, traj.p[0])
     with pytest.raises(gpm.InputError, match="finite"):
         traj.sample([0.0, np.nan])
+
+
+@pytest.mark.parametrize("t", [math.nan, math.inf, -math.inf, np.float64("nan"), "soon", None])
+def test_sample_refuses_a_non_finite_scalar_time(t) -> None:
+    traj = tj.preset("line-0.2")
+    with pytest.raises(
+        gpm.InputError, match=r"t must be a finite time or 1-D array of finite times \[s\], got"
+    ):
+        traj.sample(t)
+
+
+def test_line_sample_is_exact_across_the_t_curve_switches() -> None:
+    """The line between its samples, at 10 points per period over the whole run: the T-curve by hand
+    (t_a = v / a = 0.05 s, t_c = L / v - t_a, T = 2 t_a + t_c = 1.1107 s; the last two switches
+    fall between samples), to 1e-15: ddp is the piecewise constant +-amax, not a linear blend."""
+    traj = tj.preset("line-0.2")
+    a, b = PAPER_LINE
+    length, v, acc = math.hypot(*(b - a)), 0.2, 4.0
+    u = (b - a) / length
+    ta = v / acc
+    tc = length / v - ta
+    T = 2 * ta + tc
+    t = np.linspace(0.0, traj.duration, 10 * traj.n_samples + 1)
+    s = np.where(
+        t < ta,
+        acc * t**2 / 2,
+        np.where(t < ta + tc, v * (t - ta / 2), length - acc * np.clip(T - t, 0, None) ** 2 / 2),
+    )
+    ds = np.where(t < ta, acc * t, np.where(t < ta + tc, v, acc * np.clip(T - t, 0, None)))
+    dds = np.where(t < ta, acc, np.where(t < ta + tc, 0.0, np.where(t < T, -acc, 0.0)))
+    p, dp, ddp = traj.sample(t)
+    np.testing.assert_allclose(p, a + s[:, None] * u, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(dp, ds[:, None] * u, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(ddp, dds[:, None] * u, rtol=0, atol=1e-12)
+    # the interpolating copy blends ddp linearly across the switch at t_a + t_c (between samples)
+    _, _, blended = traj._replace().sample(t)
+    assert np.max(np.abs(blended - dds[:, None] * u)) > 1.0
 
 
 # ---------------------------------------------------------------------------- workspace, bad input
