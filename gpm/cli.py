@@ -249,6 +249,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         except gpm.GpmError as exc:
             print(f"gpm: error: {exc}", file=sys.stderr)
             return 2
+        except ModuleNotFoundError as exc:
+            if exc.name != "matplotlib":
+                raise
+            msg = 'figures need matplotlib: pip install "gpm[plots]" (or run without figures)'
+            print(f"gpm: error: {msg}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":
