@@ -10,7 +10,7 @@
   :data:`NOMINAL`) and :func:`reproduce` (:mod:`controllers.reproduce`), the CLI's entry points.
 """
 
-from controllers.compare import Comparison, StrategyStats, compare_distributions, rmse, tracking_error
+from controllers.compare import Comparison, StrategyStats, compare_distributions
 from controllers.distribution import (
     SINGULAR_TOL,
     STATUSES,
@@ -79,9 +79,7 @@ __all__ = [
     "plot_tracking_errors",
     "reproduce",
     "reproduce_tracking",
-    "rmse",
     "track",
-    "tracking_error",
     "tracking_table",
     "write_figures",
 ]

@@ -126,30 +126,6 @@ class Comparison(NamedTuple):
         return "\n".join(rows)
 
 
-def tracking_error(result: Any, trajectory: object) -> np.ndarray:
-    """p_hat(t_k) - p(t_k) (N, 2) [m] of a simulation against its reference (eq 34's terms).
-
-    Uses ``trajectory.sample`` when it exists, else linear interpolation of ``trajectory.p``
-    (held at the ends).
-    """
-    t = np.asarray(result.t)
-    if callable(getattr(trajectory, "sample", None)):
-        p_ref = np.asarray(trajectory.sample(t)[0])
-    else:
-        tt, pp = np.asarray(trajectory.t), np.asarray(trajectory.p)
-        p_ref = np.column_stack([np.interp(t, tt, pp[:, j]) for j in range(2)])
-    return p_ref - np.asarray(result.p)
-
-
-def rmse(result: Any, trajectory: object) -> float:
-    """Eq 34: sqrt(mean |p_hat_i - p_i|^2) [m] over the samples within the reference's time span."""
-    t = np.asarray(result.t)
-    tt = np.asarray(trajectory.t)
-    keep = t <= tt[-1] + 1e-9 * max(1.0, float(tt[-1]))
-    e = tracking_error(result, trajectory)[keep]
-    return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
-
-
 def _strategies(
     strategies: Sequence[str | Distribution],
     robot: Robot,
@@ -255,6 +231,6 @@ def compare_distributions(
             ctl = AugmentedPD(trajectory, robot, board, friction, gains, distribution=d, lead=lead)
             sim = run(true, ctl, ref.duration, theta0=theta0, dtheta0=dtheta0, plant=plant, seed=seed)
             sims[name] = sim
-            stats[name] = replace(stats[name], rmse=rmse(sim, trajectory))
+            stats[name] = replace(stats[name], rmse=sim.rmse(trajectory))
     limits = next(iter(dists.values())).limit if dists else np.full(3, math.nan)
     return Comparison(ref.t, torques, stats, sims, limits, trajectory_name)

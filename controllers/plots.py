@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from controllers.compare import Comparison, tracking_error
+from controllers.compare import Comparison
 
 
 def _figure(rows: int, height: float) -> Any:
@@ -81,7 +81,7 @@ def plot_tracking_errors(
     Args:
         results: Simulation results (``gpm.SimulationResult``, with ``t`` and ``p``) by label,
             e.g. {"PD": ..., "Augmented PD": ...}.
-        trajectory: Their common reference (``t``, ``p``, or a ``sample`` method).
+        trajectory: Their common reference (``gpm.Trajectory``).
         path: PNG file to write.
         title: Figure title.
 
@@ -91,7 +91,7 @@ def plot_tracking_errors(
     fig = _figure(2, 2.2)
     ax_x, ax_y = fig.subplots(2, 1, sharex=True)
     for label, res in results.items():
-        e = tracking_error(res, trajectory) * 1e3
+        e = res.tracking_error(trajectory) * 1e3
         ax_x.plot(res.t, e[:, 0], lw=1.0, label=label)
         ax_y.plot(res.t, e[:, 1], lw=1.0, label=label)
     ax_x.set_ylabel("X error [mm]")
