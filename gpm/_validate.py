@@ -7,7 +7,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from gpm.errors import InputError
+from gpm.errors import GpmError, InputError
 
 
 def as_array(x: npt.ArrayLike, shape: tuple[int, ...], name: str) -> np.ndarray:
@@ -45,3 +45,22 @@ def as_points(x: npt.ArrayLike, width: int, name: str) -> tuple[np.ndarray, bool
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise InputError(f"{name} contains NaN or inf (first at index {tuple(bad.tolist())})")
     return arr, batched
+
+
+def number(name: str, value: object, unit: str, error: type[GpmError] = InputError) -> float:
+    """``value`` as a float, or ``error`` naming it and its unit."""
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as exc:
+        raise error(f"{name} must be a number [{unit}], got {value!r}") from exc
+
+
+def positive(
+    name: str, value: object, unit: str, *, allow_zero: bool = False, error: type[GpmError] = InputError
+) -> float:
+    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), or ``error`` naming the value,
+    its unit and the valid range."""
+    x = number(name, value, unit, error)
+    if not (math.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)):
+        raise error(f"{name}={value!r} {unit} must be finite and {'>= 0' if allow_zero else '> 0'}")
+    return x

@@ -36,6 +36,7 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
+from gpm._validate import number, positive
 from gpm.board import TABLE2, Board, Friction
 from gpm.errors import ParameterError
 
@@ -49,18 +50,11 @@ INTEGRATORS = ("euler", "rk4")
 
 
 def _number(name: str, value: object, unit: str) -> float:
-    try:
-        return float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(f"plant {name} must be a number [{unit}], got {value!r}") from exc
+    return number(f"plant {name}", value, unit, ParameterError)
 
 
-def _positive(name: str, value: float, unit: str, allow_zero: bool = False) -> None:
-    x = _number(name, value, unit)
-    ok = math.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)
-    if not ok:
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ParameterError(f"plant {name}={value!r} {unit} must be finite and {bound}")
+def _positive(name: str, value: object, unit: str, allow_zero: bool = False) -> None:
+    positive(f"plant {name}", value, unit, allow_zero=allow_zero, error=ParameterError)
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from gpm._validate import as_array
+from gpm._validate import as_array, positive
 from gpm.errors import InputError, WorkspaceError
 from gpm.kinematics import JointTrajectory
 from gpm.profiles import speed_ramp, t_curve, t_curve_phases
@@ -178,16 +178,6 @@ def _generated(t: np.ndarray, evaluate: Callable, te: np.ndarray) -> GeneratedTr
 
 
 # ---------------------------------------------------------------------------- generators
-def _positive(name: str, value: float, unit: str, allow_zero: bool = False) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be a number [{unit}], got {value!r}") from exc
-    if not (math.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)):
-        raise InputError(f"{name}={value!r} {unit} must be finite and {'>= 0' if allow_zero else '> 0'}")
-    return x
-
-
 def _grid(duration: float, period: float, extra: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """t_k = k h up to the first sample at or after ``duration`` (within 1e-9 h), plus ``extra``
     seconds; and the times at which to evaluate the profile: t, with the sample within 1e-9 h
@@ -215,8 +205,8 @@ def line(
         dwell: Time held at rest at the end point after arrival [s].
     """
     a, b = as_array(start, (2,), "start"), as_array(end, (2,), "end")
-    vmax, amax = _positive("vmax", vmax, "m/s"), _positive("amax", amax, "m/s^2")
-    period, dwell = _positive("period", period, "s"), _positive("dwell", dwell, "s", allow_zero=True)
+    vmax, amax = positive("vmax", vmax, "m/s"), positive("amax", amax, "m/s^2")
+    period, dwell = positive("period", period, "s"), positive("dwell", dwell, "s", allow_zero=True)
     length = float(np.hypot(*(b - a)))
     if length < 1e-12:
         raise InputError(f"line start={tuple(a)} and end={tuple(b)} m coincide: no direction to move")
@@ -257,8 +247,8 @@ def circle(
         direction: +1 anticlockwise, -1 clockwise (the paper does not say; +1 here).
     """
     a, c = as_array(start, (2,), "start"), as_array(centre, (2,), "centre")
-    speed, laps = _positive("speed", speed, "m/s"), _positive("laps", laps, "turns")
-    period, ramp = _positive("period", period, "s"), _positive("ramp", ramp, "s", allow_zero=True)
+    speed, laps = positive("speed", speed, "m/s"), positive("laps", laps, "turns")
+    period, ramp = positive("period", period, "s"), positive("ramp", ramp, "s", allow_zero=True)
     if direction not in (1, -1):
         raise InputError(f"direction={direction!r} must be +1 (anticlockwise) or -1 (clockwise)")
     R = float(np.hypot(*(a - c)))
