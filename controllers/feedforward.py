@@ -104,6 +104,27 @@ class FeedForwardEquation(NamedTuple):
         return (s_lo, s_hi) if s_lo <= s_hi else (math.inf, -math.inf)
 
 
+VALUES = {
+    "Ga": slice(0, 6),
+    "b": slice(6, 8),
+    "n": slice(8, 11),
+    "D": slice(11, 17),
+    "friction": slice(17, 20),
+    "tau_p": slice(20, 23),
+}
+"""Where each field of :class:`FeedForwardEquation` lies in :meth:`FeedForward.equation_values`
+(Ga row by row)."""
+
+
+def equation_from_values(values: tuple[float, ...]) -> FeedForwardEquation:
+    """The :class:`FeedForwardEquation` of the 23 numbers of :meth:`FeedForward.equation_values`:
+    one buffer, six views (one allocation instead of six)."""
+    buf = np.array(values)
+    return FeedForwardEquation(
+        buf[0:6].reshape(3, 2), buf[6:8], buf[8:11], buf[11:17], buf[17:20], buf[20:23]
+    )
+
+
 class FeedForward:
     """Evaluates equation (FF) of a nominal model: the controller's inverse dynamics.
 
@@ -184,10 +205,17 @@ class FeedForward:
         self, theta: np.ndarray, dtheta: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray
     ) -> FeedForwardEquation:
         """Equation (FF) of a sample also given in Pinocchio coordinates q, v, a = T (theta,
-        dtheta, ddtheta) (:meth:`to_pinocchio`, once for a whole reference); unchecked.
+        dtheta, ddtheta) (:meth:`to_pinocchio`, once for a whole reference); unchecked."""
+        return equation_from_values(self.equation_values(theta, dtheta, q, v, a))
 
-        Scalar arithmetic on the 3 chains (the hot path of a 2 ms control step): G_a rows
-        e(tb_i) / (l s_i), G_p rows -e(ta_i) / (l s_i), s_i = sin(tb_i - ta_i) (gpm.kinematics).
+    def equation_values(
+        self, theta: np.ndarray, dtheta: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray
+    ) -> tuple[float, ...]:
+        """The 23 numbers of :meth:`equation_pin` as floats, in :data:`VALUES` order (Ga row by
+        row, b, n, D, friction, tau_p): the hot path of a 2 ms control step, no array built.
+
+        Scalar arithmetic on the 3 chains: G_a rows e(tb_i) / (l s_i), G_p rows -e(ta_i) / (l s_i),
+        s_i = sin(tb_i - ta_i) (gpm.kinematics).
         """
         d1, d2, d3, p1, p2, p3 = self._rnea(q, v, a)
         f1, f2, f3 = self._friction(dtheta)
@@ -214,17 +242,11 @@ class FeedForward:
         a22 = g1y * g1y + g2y * g2y + g3y * g3y
         det = a11 * a22 - a12 * a12
         x, y = (a22 * bx - a12 * by) / det, (a11 * by - a12 * bx) / det
-        # one buffer, six views (one allocation instead of six)
-        buf = np.array(
-            (
-                g1x, g1y, g2x, g2y, g3x, g3y, bx, by, n1 * scale, n2 * scale, n3 * scale,
-                d1, d2, d3, p1, p2, p3, f1, f2, f3,
-                g1x * x + g1y * y, g2x * x + g2y * y, g3x * x + g3y * y,
-            )
+        return (
+            g1x, g1y, g2x, g2y, g3x, g3y, bx, by, n1 * scale, n2 * scale, n3 * scale,
+            d1, d2, d3, p1, p2, p3, f1, f2, f3,
+            g1x * x + g1y * y, g2x * x + g2y * y, g3x * x + g3y * y,
         )  # fmt: skip
-        return FeedForwardEquation(
-            buf[0:6].reshape(3, 2), buf[6:8], buf[8:11], buf[11:17], buf[17:20], buf[20:23]
-        )
 
     def __call__(
         self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from controllers.distribution import Distribution, DistributionResult, make_distribution
-from controllers.feedforward import FeedForward
+from controllers.distribution import OPTIMAL, Distribution, DistributionResult, make_distribution
+from controllers.feedforward import FeedForward, equation_from_values
 from controllers.reference import JointReference
 from gpm import Robot
 from gpm.board import TABLE2, Board, Friction
@@ -103,9 +103,10 @@ class PD:
         self.reference = JointReference(trajectory, robot, self.board.period)
         self._kp, self._kd = float(gains.kp), float(gains.kd)
         self._ref_rows = self.reference.theta[:, :3].tolist()  # [rad]
-        self._vref_rows = (self.reference.dtheta[:, :3] * self.board.period).tolist()  # [rad/period]
         self._period = float(self.board.period)
         self._difference = derivative == "difference"
+        # desired rates [rad/period], read by derivative="velocity" only
+        self._vref_rows = None if self._difference else (self.reference.dtheta[:, :3] * self._period).tolist()
         self.reset()
 
     def reset(self) -> None:
@@ -223,8 +224,23 @@ class AugmentedPD(PD):
         pin_rows = (self.feedforward.to_pinocchio(x) for x in (ref.theta, ref.dtheta, ref.ddtheta))
         # per row: theta_d, dtheta_d and (q, v, a) = T (theta_d, dtheta_d, ddtheta_d), built once
         self._ff_rows = list(zip(ref.theta, ref.dtheta, *pin_rows, strict=True))
-        self.last: DistributionResult | None = None
+        # the strategy's fast path for its usual sample (QPDistribution.screened), if it has one
+        self._screened = getattr(distribution, "screened", None)
+        self.last = None
         self.statuses: dict[str, int] = {}
+
+    @property
+    def last(self) -> DistributionResult | None:
+        """The last strategy result (None before the first sample or without a strategy); a
+        screened sample's record is built here, on first access, not at every step."""
+        pending = self._pending
+        if pending is not None:
+            self._last, self._pending = self.distribution.screened_result(*pending), None
+        return self._last
+
+    @last.setter
+    def last(self, value: DistributionResult | None) -> None:
+        self._last, self._pending = value, None
 
     def reset(self) -> None:
         super().reset()
@@ -233,20 +249,38 @@ class AugmentedPD(PD):
         self.last = None
         self.statuses = {}
 
-    def feedforward_torque(self, t: float, k: int) -> np.ndarray:
-        """The feed-forward [N m] (3,) of row k (time t_k + lead): eq 32 + eq 33 / k, or the strategy's."""
+    def _feedforward(self, t: float, k: int) -> tuple[float, float, float] | np.ndarray:
+        """:meth:`feedforward_torque` as 3 floats when a strategy screened the sample, else (3,)."""
         row = self._ff_rows[k]
         if self.distribution is None:
             return self.feedforward.paper_pin(*row[1:])
-        res = self.distribution.solve(self.feedforward.equation_pin(*row), t)
+        screened = self._screened
+        if screened is not None:
+            values = self.feedforward.equation_values(*row)
+            fast = screened(values, t)
+            if fast is not None:
+                self._pending = (values, fast)
+                statuses = self.statuses
+                statuses[OPTIMAL] = statuses.get(OPTIMAL, 0) + 1
+                return fast[:3]
+            eq = equation_from_values(values)
+        else:
+            eq = self.feedforward.equation_pin(*row)
+        res = self.distribution.solve(eq, t)
         self.last = res
         self.statuses[res.status] = self.statuses.get(res.status, 0) + 1
         return res.tau
 
+    def feedforward_torque(self, t: float, k: int) -> np.ndarray:
+        """The feed-forward [N m] (3,) of row k (time t_k + lead): eq 32 + eq 33 / k, or the strategy's."""
+        tau = self._feedforward(t, k)
+        return tau if isinstance(tau, np.ndarray) else np.array(tau)
+
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         k = self.reference.index(t)
         u1, u2, u3 = self._feedback(t, theta_a, k)
-        f1, f2, f3 = self.feedforward_torque(t, k).tolist()
+        tau = self._feedforward(t, k)
+        f1, f2, f3 = tau.tolist() if isinstance(tau, np.ndarray) else tau
         kk = self._k
         u = np.array((u1 + kk * f1, u2 + kk * f2, u3 + kk * f3))  # eq 31
         if not math.isfinite(u1 + u2 + u3 + f1 + f2 + f3):

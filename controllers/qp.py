@@ -18,7 +18,10 @@ multiplier zero, so it *is* the solution, and the solver is not called. proxsuit
 sample where a bound may be active (limits, failed motor, rate limit, preload); its warm start
 is then its previous solution. On the paper's trajectories no limit binds, so the screened QP
 costs about as much as ``pinv``; ``screen=False`` calls proxsuite at every sample
-(``solver_calls`` counts the calls since :meth:`QPDistribution.reset`).
+(``solver_calls`` counts the calls since :meth:`QPDistribution.reset`). :meth:`QPDistribution.screened`
+is the same screened sample taken from the equation's numbers, without building the equation
+and its result record (the controller's hot path; :class:`controllers.AugmentedPD` builds the
+record only when ``last`` is read).
 """
 
 from __future__ import annotations
@@ -49,6 +52,25 @@ from gpm.errors import InputError
 _SOLVED = proxsuite.proxqp.PROXQP_SOLVED
 _NONE_ACTIVE = np.zeros(3, dtype=np.int8)
 _NONE_ACTIVE.flags.writeable = False
+
+
+def _interior_range(lower: np.ndarray, upper: np.ndarray) -> tuple[float, ...]:
+    """(lo_1, hi_1, lo_2, ...) [N m]: x_i is strictly inside its bounds when lo_i < x_i < hi_i,
+    lo_i = lower_i + 1e-9 (1 + |lower_i|), hi_i = upper_i - 1e-9 (1 + |upper_i|)."""
+    l1, l2, l3 = lower.tolist()
+    u1, u2, u3 = upper.tolist()
+    tol = 1e-9
+    return (
+        l1 + tol * (1.0 + abs(l1)), u1 - tol * (1.0 + abs(u1)),
+        l2 + tol * (1.0 + abs(l2)), u2 - tol * (1.0 + abs(u2)),
+        l3 + tol * (1.0 + abs(l3)), u3 - tol * (1.0 + abs(u3)),
+    )  # fmt: skip
+
+
+def _strictly_inside(x1: float, x2: float, x3: float, lower: np.ndarray, upper: np.ndarray) -> bool:
+    """Every x_i strictly inside its bounds by 1e-9 (1 + |bound|) [N m] (:func:`_interior_range`)."""
+    lo1, hi1, lo2, hi2, lo3, hi3 = _interior_range(lower, upper)
+    return lo1 < x1 < hi1 and lo2 < x2 < hi2 and lo3 < x3 < hi3
 
 
 class QPDistribution(Distribution):
@@ -104,6 +126,9 @@ class QPDistribution(Distribution):
         self._g = np.zeros(3)
         self._At = np.empty((2, 3))
         self.qp = self._new_qp()
+        # screened() may stand in for solve() only where solve() is this class's own
+        self._plain = type(self).solve is QPDistribution.solve
+        self._range_cache: tuple = (None, None, ())
         self.reset()
 
     def _new_qp(self) -> proxsuite.proxqp.dense.QP:
@@ -197,14 +222,7 @@ class QPDistribution(Distribution):
             x1, x2, x3 = tp.tolist()
         else:
             x1, x2, x3 = self.line_solution(eq, -math.inf, math.inf).tolist()
-        l1, l2, l3 = lower.tolist()
-        u1, u2, u3 = upper.tolist()
-        tol = 1e-9
-        if (
-            l1 + tol * (1.0 + abs(l1)) < x1 < u1 - tol * (1.0 + abs(u1))
-            and l2 + tol * (1.0 + abs(l2)) < x2 < u2 - tol * (1.0 + abs(u2))
-            and l3 + tol * (1.0 + abs(l3)) < x3 < u3 - tol * (1.0 + abs(u3))
-        ):
+        if _strictly_inside(x1, x2, x3, lower, upper):
             return tp if self._identity else np.array((x1, x2, x3))
         return None
 
@@ -277,6 +295,44 @@ class QPDistribution(Distribution):
         elapsed = time.perf_counter() - t0
         return DistributionResult(
             tau, residual, _NONE_ACTIVE, status, elapsed, n1 * x1 + n2 * x2 + n3 * x3, lower, upper
+        )
+
+    def screened(self, values: tuple[float, ...], t: float) -> tuple | None:
+        """:meth:`solve`'s usual sample without building its equation or result: the equation's
+        23 numbers (:meth:`FeedForward.equation_values`) in, and, when :meth:`solve` would return
+        the screened tau_p (W = I, ``screen``, no rate limit, tau_p strictly inside the hard
+        bounds, the test of :meth:`interior_optimum`), ``(tau_1, tau_2, tau_3, lower, upper,
+        solve_time)`` out ([N m], [s]; :meth:`screened_result` makes it the record); else None
+        (call :meth:`solve`). Leaves the state :meth:`solve` leaves, except that the previous
+        torque of the rate limit is forgotten (there is no rate limit)."""
+        if not (self._plain and self._identity and self.screen and self.rate_limit is None):
+            return None
+        t0 = time.perf_counter()
+        lower, upper, failed = self.hard_bounds(t)
+        if failed is not None and abs(values[8 + failed]) < self.singular_tol:
+            return None
+        x1, x2, x3 = values[20:23]
+        cache = self._range_cache  # the hard bounds are read-only arrays: cached by identity
+        if cache[0] is lower and cache[1] is upper:
+            lo1, hi1, lo2, hi2, lo3, hi3 = cache[2]
+        else:
+            lo1, hi1, lo2, hi2, lo3, hi3 = rng = _interior_range(lower, upper)
+            if not (lower.flags.writeable or upper.flags.writeable):
+                self._range_cache = (lower, upper, rng)
+        if lo1 < x1 < hi1 and lo2 < x2 < hi2 and lo3 < x3 < hi3:
+            self._tau_prev, self._t_prev = None, t
+            return x1, x2, x3, lower, upper, time.perf_counter() - t0
+        return None
+
+    @staticmethod
+    def screened_result(values: tuple[float, ...], screened: tuple) -> DistributionResult:
+        """The record :meth:`solve` returns for a sample :meth:`screened` answered (same fields:
+        tau = tau_p, residual 0, no bound active, internal n . tau)."""
+        x1, x2, x3, lower, upper, elapsed = screened
+        n1, n2, n3 = values[8:11]
+        internal = n1 * x1 + n2 * x2 + n3 * x3
+        return DistributionResult(
+            np.array((x1, x2, x3)), 0.0, _NONE_ACTIVE, OPTIMAL, elapsed, internal, lower, upper
         )
 
     def _remember(self, res: DistributionResult, t: float) -> DistributionResult:

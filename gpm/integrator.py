@@ -133,7 +133,7 @@ class Integrator:
         self.advance = self._advance_euler if plant.integrator == "euler" else self._advance_rk4
         self._hot = (  # everything the Euler loop reads, bound once
             pin.constraintDynamics, self.model, self.data, self.cmodels, self.cdatas, self.prox,
-            plant.dt, (plant.dt,) * (plant.substeps - 1) + (0.5 * plant.dt,), vc, 1.0 / vc,
+            plant.dt, (plant.dt,) * (plant.substeps - 1) + (0.5 * plant.dt,), vc, 1.0 / vc, self.model.nv,
             *self.ia, *self.ib,
             *self.d, *self.fs, *self.fv, *self.cp, max(self.cp) > 0,
         )  # fmt: skip
@@ -152,13 +152,14 @@ class Integrator:
 
         Friction (eq 23, regularized) is evaluated on scalars at every step. Returns (q, v, the
         friction [N m] at the start of the period). Hot loop: the updates are BLAS daxpy calls
-        (y += c x, in place on contiguous arrays: about 0.1 us each against 0.35 us per ufunc).
+        (y += c x, in place on contiguous arrays: about 0.15 us each against 0.35 us per ufunc;
+        positional arguments, daxpy(x, y, n, c): keywords cost 0.07 us more).
         """
-        (cd, model, data, cms, cds, prox, dt, drifts, vc, ivc, i0, i1, i2, j0, j1, j2, d0, d1, d2,
+        (cd, model, data, cms, cds, prox, dt, drifts, vc, ivc, nv, i0, i1, i2, j0, j1, j2, d0, d1, d2,
          s0, s1, s2, w0, w1, w2, c0, c1, c2, damped) = self._hot  # fmt: skip
         b0, b1, b2 = tm[0] - d0, tm[1] - d1, tm[2] - d2
         first = None
-        q = daxpy(v, q, a=0.5 * dt)  # drift to the first midpoint
+        q = daxpy(v, q, nv, 0.5 * dt)  # drift to the first midpoint
         for drift in drifts:  # dt, ..., dt, dt / 2: two half drifts merged between kicks
             vl = v.tolist()
             x0, x1, x2 = vl[i0], vl[i1], vl[i2]
@@ -175,8 +176,8 @@ class Integrator:
                 tau[j2] = -c2 * vl[j2]
             if first is None:
                 first = (d0 + f0, d1 + f1, d2 + f2)
-            v = daxpy(cd(model, data, q, v, tau, cms, cds, prox), v, a=dt)  # kick at the midpoint
-            q = daxpy(v, q, a=drift)
+            v = daxpy(cd(model, data, q, v, tau, cms, cds, prox), v, nv, dt)  # kick at the midpoint
+            q = daxpy(v, q, nv, drift)
         return q, v, first
 
     def _advance_rk4(self, q: np.ndarray, v: np.ndarray, tm: tuple, tau: np.ndarray) -> tuple:

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import gpm
-from controllers import PAPER_GAINS, PD, AugmentedPD, MotorFailure
+from controllers import PAPER_GAINS, PD, AugmentedPD, MotorFailure, make_distribution
 from controllers.experiments import (
     NOMINAL,
     PAPER_RMSE_MM,
@@ -273,3 +273,23 @@ def test_distribute_record():
     assert qp["max_residual_nm"] < 1e-8 < paper["max_residual_nm"]
     assert qp["rmse_mm"] is None
     assert math.isclose(d["limit_nm"][0], 32767 / K, rel_tol=1e-12)
+
+
+def test_screened_fast_path_equals_the_general_qp_solve(robot):
+    """The controller's float-only fast path (screened QP) returns exactly what the general
+    ``QPDistribution.solve`` returns for the same sample (tau, bounds, status): the fast path
+    is a second implementation of the screening test and must not drift from it."""
+    traj = gpm.preset("circle-0.5")
+    ctl = AugmentedPD(traj, robot, distribution="qp")
+    general = make_distribution("qp", robot, screen=True)
+    joints = traj.joints(robot)
+    ctl.reset()
+    for k in (0, 1, 200, 700, 1400):
+        tau = ctl.feedforward_torque(k * 0.002, k)
+        fast = ctl.last
+        ref = general(joints.theta[k], joints.dtheta[k], joints.ddtheta[k], k * 0.002)
+        np.testing.assert_allclose(tau, ref.tau, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(fast.tau, ref.tau, rtol=0, atol=1e-12)
+        assert fast.status == ref.status == "optimal"
+        np.testing.assert_array_equal(fast.lower, ref.lower)
+        np.testing.assert_array_equal(fast.upper, ref.upper)
