@@ -173,7 +173,7 @@ def perfect_run(name, distribution, gains_factor, lead=T / 2):
 
 def test_exact_feedforward_tracks_with_tiny_gains():
     """Circle at 0.5 m/s, gains 1e-3 of the paper's: the exact FF (qp) tracks within ~10 um RMSE
-    (measured 6.2 um, peak 12 um; the ZOH lead T/2 compensates the hold's delay), while eq 32
+    (measured 3.0 um, peak 5.7 um; the ZOH lead T/2 compensates the hold's delay), while eq 32
     with the same tiny gains loses the path by tens of mm (measured 56 mm)."""
     exact, traj = perfect_run("circle-0.5", "qp", 1e-3)
     assert exact.rmse(traj) < 1e-5  # [m]
