@@ -121,10 +121,7 @@ def _measured_angles(theta_a: np.ndarray) -> np.ndarray:
 
 def _solver_qp(robot: gpm.Robot) -> QPDistribution:
     """A QPDistribution that calls proxsuite at every sample (no closed-form screening)."""
-    try:
-        return QPDistribution(robot, screen=False)
-    except TypeError:  # a version without screening always calls the solver
-        return QPDistribution(robot)
+    return QPDistribution(robot, screen=False)
 
 
 def _control_steps(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> dict[str, float]:

@@ -104,18 +104,6 @@ class FeedForwardEquation(NamedTuple):
         return (s_lo, s_hi) if s_lo <= s_hi else (math.inf, -math.inf)
 
 
-VALUES = {
-    "Ga": slice(0, 6),
-    "b": slice(6, 8),
-    "n": slice(8, 11),
-    "D": slice(11, 17),
-    "friction": slice(17, 20),
-    "tau_p": slice(20, 23),
-}
-"""Where each field of :class:`FeedForwardEquation` lies in :meth:`FeedForward.equation_values`
-(Ga row by row)."""
-
-
 def equation_from_values(values: tuple[float, ...]) -> FeedForwardEquation:
     """The :class:`FeedForwardEquation` of the 23 numbers of :meth:`FeedForward.equation_values`:
     one buffer, six views (one allocation instead of six)."""
@@ -129,8 +117,8 @@ class FeedForward:
     """Evaluates equation (FF) of a nominal model: the controller's inverse dynamics.
 
     Holds its own Pinocchio data, so that it never disturbs a simulator using the same Robot.
-    The hot path :meth:`equation` does no validation (the desired trajectory is checked when a
-    controller is built); :meth:`__call__` validates.
+    The hot paths (:meth:`equation_values`, :meth:`equation_pin`) do no validation (the desired
+    trajectory is checked when a controller is built); :meth:`__call__` validates.
 
     Args:
         robot: The nominal model (the controller's, which may differ from the plant).
@@ -159,15 +147,6 @@ class FeedForward:
         self._fs = to_torque(self.friction_model.fs)  # [N m]
         self._fv = to_torque(self.friction_model.fv)  # [N m s/rad]
         self._fric = (*self._fd.tolist(), *self._fs.tolist(), *self._fv.tolist())
-
-    def inverse_dynamics(self, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
-        """D = M ddtheta + C dtheta (6,) [N m] by RNEA in Pinocchio coordinates, tau = T^T tau_q."""
-        T = self._T
-        return self._Tt @ pin.rnea(self.model, self.data, T @ theta, T @ dtheta, T @ ddtheta)
-
-    def friction(self, dtheta_a: np.ndarray) -> np.ndarray:
-        """f_a of eq 33 (3,) [N m] at active velocities dtheta_a [rad/s]: (d + sign fs + fv v) / k."""
-        return self._fd + np.sign(dtheta_a) * self._fs + self._fv * dtheta_a
 
     def to_pinocchio(self, theta: np.ndarray) -> np.ndarray:
         """Angles, rates or accelerations (..., 6) in Pinocchio coordinates, x T^T (gpm.robot)."""
@@ -211,8 +190,9 @@ class FeedForward:
     def equation_values(
         self, theta: np.ndarray, dtheta: np.ndarray, q: np.ndarray, v: np.ndarray, a: np.ndarray
     ) -> tuple[float, ...]:
-        """The 23 numbers of :meth:`equation_pin` as floats, in :data:`VALUES` order (Ga row by
-        row, b, n, D, friction, tau_p): the hot path of a 2 ms control step, no array built.
+        """The 23 numbers of :meth:`equation_pin` as floats, in the order of
+        :func:`equation_from_values` (Ga row by row, b, n, D, friction, tau_p): the hot path of a
+        2 ms control step, no array built.
 
         Scalar arithmetic on the 3 chains: G_a rows e(tb_i) / (l s_i), G_p rows -e(ta_i) / (l s_i),
         s_i = sin(tb_i - ta_i) (gpm.kinematics).

@@ -136,10 +136,6 @@ class PD:
         kp, kd = self._kp, self._kd
         return kp * e1 + kd * de1, kp * e2 + kd * de2, kp * e3 + kd * de3  # eq 29
 
-    def feedback(self, t: float, theta_a: npt.ArrayLike, k: int) -> np.ndarray:
-        """Kp e + Kd de [counts] (eqs 29-30) at time t [s], measured theta_a (3,) [rad], row k."""
-        return np.array(self._feedback(t, theta_a, k))
-
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         """Motor commands (3,) [counts] at t [s] from the measured active angles (3,) [rad]."""
         u1, u2, u3 = self._feedback(t, theta_a, self.reference.index(t))
@@ -216,7 +212,7 @@ class AugmentedPD(PD):
                 raise InputError(
                     "a Distribution given to AugmentedPD must use the controller's robot, board and friction"
                 )
-        self.distribution = distribution
+        self._distribution = distribution
         self.feedforward = FeedForward(robot, self.board, self.friction) if distribution is None else ff
         self._k = float(self.board.k)
         self._failure = None if distribution is None else distribution.failure
@@ -228,6 +224,12 @@ class AugmentedPD(PD):
         self._screened = getattr(distribution, "screened", None)
         self.last = None
         self.statuses: dict[str, int] = {}
+
+    @property
+    def distribution(self) -> Distribution | None:
+        """The strategy sharing the feed-forward (None: eq 32); fixed at construction, since the
+        feed-forward model and the fast path are bound to it (build a new controller to change it)."""
+        return self._distribution
 
     @property
     def last(self) -> DistributionResult | None:
@@ -244,8 +246,8 @@ class AugmentedPD(PD):
 
     def reset(self) -> None:
         super().reset()
-        if getattr(self, "distribution", None) is not None:
-            self.distribution.reset()
+        if getattr(self, "_distribution", None) is not None:
+            self._distribution.reset()
         self.last = None
         self.statuses = {}
 

@@ -336,5 +336,5 @@ class QPDistribution(Distribution):
         )
 
     def _remember(self, res: DistributionResult, t: float) -> DistributionResult:
-        self._tau_prev, self._t_prev = res.tau, t
+        self._tau_prev, self._t_prev = res.tau.copy(), t  # the caller may write into res.tau
         return res

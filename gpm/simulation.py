@@ -14,8 +14,8 @@ imports the ``controllers`` package.
 
 Cost: the default "euler" plant (drift-kick-drift Verlet) makes one ``constraintDynamics`` call
 (3-4 us) per 0.5 ms step plus about 1 us of Python, and the loop about 4 us per 2 ms period; the
-6.85 s circle runs 78 to 88 times faster than real time under the paper's PD and 62 to 67 times
-under the augmented PD with the QP distribution (median and best of 10 runs, 2-core machine);
+6.85 s circle runs 79 to 87 times faster than real time under the paper's PD and 35 to 70 times
+under the augmented PD with the QP distribution (2-core shared machine, whose speed varies);
 "rk4" makes four calls per step (6x). The records are flat lists of floats: the loop keeps no
 container per period, so the garbage collector does not run during the loop.
 """
@@ -225,7 +225,7 @@ def _execute(
         ql, vl = q.tolist(), v.tolist()
         if not isfinite(sum(ql) + sum(vl)):
             T_inv = robot.T_inv
-            raise _diverged(t, T_inv @ np.array(Qs[-6:]), T_inv @ np.array(Vs[-6:]), plant)
+            raise _diverged(t, T_inv @ np.array(Qs[-len(ql) :]), T_inv @ np.array(Vs[-len(vl) :]), plant)
         Qs += ql
         Vs += vl
         y0, y1, y2 = ql[i0], ql[i1], ql[i2]  # q[ia] = ta (absolute encoders, eq 30's ta)

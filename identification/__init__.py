@@ -9,7 +9,13 @@ eqs 21-28), :func:`identify_full` (base inertial parameters through the loop clo
 joint-torque regressor), :func:`optimize_excitation` and :data:`EXCITATION` (Fourier excitation).
 """
 
-from identification.excitation import EXCITATION, excitation_trajectory, optimize_excitation
+from identification.excitation import (
+    EXCITATION,
+    Excitation,
+    ExcitationLimits,
+    excitation_trajectory,
+    optimize_excitation,
+)
 from identification.experiment import identify
 from identification.full import FullResult, identify_full
 from identification.inertial import BaseParameters, base_parameters
@@ -23,6 +29,8 @@ from identification.samples import Samples, from_log, from_simulation
 __all__ = [
     "EXCITATION",
     "BaseParameters",
+    "Excitation",
+    "ExcitationLimits",
     "FullResult",
     "IdentificationReport",
     "IdentificationWarning",

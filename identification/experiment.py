@@ -51,8 +51,8 @@ ControllerFactory = Callable[[Trajectory, Robot], Controller]
 
 
 def identify(
-    robot: Robot | None = None,
-    controller_factory: ControllerFactory | None = None,
+    robot: Robot | None,
+    controller_factory: ControllerFactory,
     *,
     trajectory: Trajectory | None = None,
     excitation: bool = False,
@@ -65,9 +65,9 @@ def identify(
 
     Args:
         robot: The true mechanism, also the model of the identification (Table 1 known);
-            the GPM2002 by default.
+            None for the GPM2002.
         controller_factory: ``controller_factory(trajectory, robot) -> controller`` for
-            :func:`gpm.simulation.simulate` (e.g. ``controllers.AugmentedPD``). Required.
+            :func:`gpm.simulation.simulate` (e.g. ``controllers.AugmentedPD``).
         trajectory: The end-effector reference; the paper's circle (:data:`CIRCLE`) by default.
         excitation: Use the optimized Fourier excitation (10 s, :func:`excitation.excitation_trajectory`)
             instead of the circle; not with ``trajectory``.

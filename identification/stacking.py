@@ -58,9 +58,6 @@ def velocity_threshold_for(samples: Samples, velocity_threshold: float | None) -
     return MEASURED_VELOCITY_THRESHOLD if samples.measured else DEFAULT_VELOCITY_THRESHOLD
 
 
-DEFAULT_PARALLEL_CUTOFF = 20.0
-"""Cut-off of the parallel filter [Hz] (None: no filter)."""
-
 PARALLEL_ORDER = 4
 """Order of the parallel Butterworth filter (applied forwards and backwards)."""
 

@@ -234,7 +234,7 @@ def test_identify_log_equals_from_log_then_both_methods_with_measured_defaults(r
 
 def test_identify_needs_a_controller_and_one_trajectory(robot):
     with pytest.raises(gpm.InputError, match=r"controller_factory\(trajectory, robot\) -> controller is req"):
-        identify(robot)
+        identify(robot, None)
     with pytest.raises(gpm.InputError, match="either trajectory or excitation=True, not both"):
         identify(robot, FeedForwardPD, trajectory=gpm.preset("circle-0.2"), excitation=True)
 
