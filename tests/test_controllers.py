@@ -293,3 +293,31 @@ def test_screened_fast_path_equals_the_general_qp_solve(robot):
         assert fast.status == ref.status == "optimal"
         np.testing.assert_array_equal(fast.lower, ref.lower)
         np.testing.assert_array_equal(fast.upper, ref.upper)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {},
+        {"failure": MotorFailure(2, 0.2)},
+        {"limit": 1.2},
+        {"rate_limit": 50.0},
+        {"weights": [1.0, 2.0, 3.0]},
+    ],
+    ids=["default", "failure", "limit", "rate", "weights"],
+)
+def test_fast_path_changes_no_command_in_closed_loop(robot, options):
+    """The same closed loop with the float-only fast path and without it (every sample through
+    ``QPDistribution.solve``): identical commands and statuses, with bounds active or not."""
+    traj = preset("line-0.5")
+
+    def run(fast: bool):
+        ctl = AugmentedPD(traj, robot, distribution="qp", **options)
+        if not fast:
+            ctl._screened = None  # the general path only
+        res = gpm.simulate(robot, ctl, 0.4, p0=traj.p[0])
+        return res.command, ctl.statuses
+
+    (u_fast, s_fast), (u_slow, s_slow) = run(True), run(False)
+    np.testing.assert_allclose(u_fast, u_slow, rtol=1e-12, atol=1e-9)
+    assert s_fast == s_slow
