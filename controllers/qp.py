@@ -126,8 +126,12 @@ class QPDistribution(Distribution):
         self._g = np.zeros(3)
         self._At = np.empty((2, 3))
         self.qp = self._new_qp()
-        # screened() may stand in for solve() only where solve() is this class's own
-        self._plain = type(self).solve is QPDistribution.solve
+        # screened() may stand in for solve() only where the methods it mirrors are this class's own
+        cls = type(self)
+        self._plain = all(
+            getattr(cls, name) is getattr(QPDistribution, name)
+            for name in ("solve", "interior_optimum", "hard_bounds", "screened", "screened_result")
+        )
         self._range_cache: tuple = (None, None, ())
         self.reset()
 
