@@ -165,11 +165,8 @@ def _initial_state(
 
 
 def _command(u: npt.ArrayLike, t: float) -> tuple[float, float, float]:
-    """The controller's output as three finite floats [counts], or :class:`InputError`."""
-    if type(u) is np.ndarray and u.dtype is _F64 and u.shape == (3,):  # fast path
-        u0, u1, u2 = u.tolist()
-        if math.isfinite(u0 + u1 + u2):  # inf - inf is nan: any non-finite entry fails
-            return u0, u1, u2
+    """The controller's output as three finite floats [counts], or :class:`InputError` (the
+    general path; the loop of :func:`_execute` takes a finite float64 (3,) array directly)."""
     try:
         u0, u1, u2 = u  # type: ignore[misc]
         u0, u1, u2 = float(u0), float(u1), float(u2)
@@ -235,9 +232,9 @@ def _execute(
             y0, y1, y2 = round(y0 / res) * res, round(y1 / res) * res, round(y2 / res) * res
         Ys += (y0, y1, y2)
         u = controller(t, np.array((y0, y1, y2)))
-        if type(u) is ndarray and u.dtype is f64 and u.shape == (3,):  # _command's fast path, inlined
+        if type(u) is ndarray and u.dtype is f64 and u.shape == (3,):  # the usual output, no copy
             u0, u1, u2 = u.tolist()
-            if not isfinite(u0 + u1 + u2):
+            if not isfinite(u0 + u1 + u2):  # inf - inf is nan: any non-finite entry fails
                 u0, u1, u2 = _command(u, t)  # raises
         else:
             u0, u1, u2 = _command(u, t)
