@@ -45,9 +45,7 @@ from controllers.feedforward import FeedForward, FeedForwardEquation
 from gpm import Robot
 from gpm.board import Board, Friction
 from gpm.errors import InfeasibleError, InputError
-
-COMMAND_LIMIT = 32767.0
-"""Largest motor command [counts]: the 16-bit board output (also gpm.plant's default limit)."""
+from gpm.plant import DAC_LIMIT
 
 OPTIMAL = "optimal"
 APPROXIMATE = "approximate"
@@ -130,7 +128,7 @@ class MotorFailure(NamedTuple):
 
 def _limit(limit: npt.ArrayLike | None, board: Board) -> np.ndarray:
     if limit is None:
-        return np.full(3, float(board.to_torque(COMMAND_LIMIT)))
+        return np.full(3, float(board.to_torque(DAC_LIMIT)))
     lim = np.broadcast_to(np.asarray(limit, dtype=float), (3,)).copy()
     if not np.all(np.isfinite(lim) & (lim > 0)):
         raise InputError(f"limit={limit!r} N m must be finite and > 0 (scalar or 3 values)")

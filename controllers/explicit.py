@@ -47,7 +47,7 @@ class PinvDistribution(Distribution):
 
     def solve(self, eq: FeedForwardEquation, t: float) -> DistributionResult:
         t0 = time.perf_counter()
-        return self.result(eq, eq.particular(), *self._free_bounds, OPTIMAL, t0)
+        return self.result(eq, eq.tau_p, *self._free_bounds, OPTIMAL, t0)
 
 
 def minmax_on_line(tp: np.ndarray, n: np.ndarray, s_lo: float, s_hi: float) -> float:
@@ -93,7 +93,7 @@ class MinMaxDistribution(Distribution):
         s_lo, s_hi = eq.interval(lower, upper)
         if s_lo > s_hi:
             return self.fallback(eq, lower, upper, INFEASIBLE, t0)
-        tp = eq.particular()
+        tp = eq.tau_p
         s = minmax_on_line(tp, eq.n, s_lo, s_hi)
         tau = np.clip(tp + s * eq.n, lower, upper)  # clip: rounding only, s is within the range
         return self.result(eq, tau, lower, upper, OPTIMAL, t0)

@@ -44,6 +44,7 @@ from gpm._validate import as_array
 from gpm.board import TABLE2, Board, Friction
 from gpm.errors import InputError
 from gpm.kinematics import check_regular
+from gpm.robot import pin_indices
 
 
 class FeedForwardEquation(NamedTuple):
@@ -65,10 +66,6 @@ class FeedForwardEquation(NamedTuple):
     friction: np.ndarray
     tau_p: np.ndarray
 
-    def particular(self) -> np.ndarray:
-        """Minimum 2-norm solution tau_p = G_a (G_a^T G_a)^-1 b (3,) [N m]."""
-        return self.tau_p
-
     def residual(self, tau_a: np.ndarray) -> float:
         """Distance of tau_a from the solution line tau_p + s n [N m] (zero iff tau_a satisfies FF).
 
@@ -89,7 +86,7 @@ class FeedForwardEquation(NamedTuple):
         """
         s_lo, s_hi = -math.inf, math.inf
         for tp, n, lo, hi in zip(
-            self.particular().tolist(), self.n.tolist(), lower.tolist(), upper.tolist(), strict=True
+            self.tau_p.tolist(), self.n.tolist(), lower.tolist(), upper.tolist(), strict=True
         ):
             if lo > hi:
                 return math.inf, -math.inf
@@ -138,8 +135,7 @@ class FeedForward:
         self._T = np.ascontiguousarray(T)
         self._Tt = np.ascontiguousarray(T.T)
         # q = T theta: q[ia_i] = ta_i, q[ib_i] = tb_i - ta_i; tau = T^T tau_q (gpm.robot)
-        ia = [int(np.flatnonzero((T[:, i] == 1) & (T[:, 3 + i] == 0))[0]) for i in range(3)]
-        ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
+        ia, ib = pin_indices(T)
         self._idx = (*ia, *ib)
         self._l = float(robot.params.length)
         to_torque = self.board.to_torque  # Table 2 [counts], [counts/(rad/s)] -> [N m], [N m s/rad]

@@ -211,7 +211,7 @@ class QPDistribution(Distribution):
 
     def line_solution(self, eq: FeedForwardEquation, s_lo: float, s_hi: float) -> np.ndarray:
         """(QP) exactly on the line: s = -n^T W tau_p / n^T W n clamped to [s_lo, s_hi]."""
-        tp = eq.particular()
+        tp = eq.tau_p
         Wn = self.W @ eq.n
         s = min(max(-float(tp @ Wn) / float(eq.n @ Wn), s_lo), s_hi)
         return tp + s * eq.n

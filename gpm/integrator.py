@@ -50,17 +50,10 @@ from scipy.linalg.blas import daxpy
 
 from gpm.errors import ParameterError
 from gpm.plant import PlantParams
+from gpm.robot import pin_indices
 
 if TYPE_CHECKING:
     from gpm.robot import Robot
-
-
-def pin_indices(T: np.ndarray) -> tuple[list[int], list[int]]:
-    """(ia, ib): q = T theta holds active angle ta_i at q[ia[i]] and elbow i's relative angle
-    tb_i - ta_i at q[ib[i]] (:mod:`gpm.robot`)."""
-    ia = [int(np.flatnonzero((T[:, i] == 1) & (T[:, 3 + i] == 0))[0]) for i in range(3)]
-    ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
-    return ia, ib
 
 
 def friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> float:

@@ -28,6 +28,14 @@ CONSTRAINT_ROWS = np.array([0, 1, 3, 4])
 """Rows x, y of the two 3-D point constraints, in the order of H in eq 18."""
 
 
+def pin_indices(T: np.ndarray) -> tuple[list[int], list[int]]:
+    """(ia, ib): q = T theta holds active angle ta_i at q[ia[i]] and elbow i's relative angle
+    tb_i - ta_i at q[ib[i]] (:mod:`gpm.robot`)."""
+    ia = [int(np.flatnonzero((T[:, i] == 1) & (T[:, 3 + i] == 0))[0]) for i in range(3)]
+    ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
+    return ia, ib
+
+
 def _as_modes(modes: npt.ArrayLike) -> np.ndarray:
     """Working modes (3,) of eq 1, each +1 or -1, or :class:`InputError`."""
     try:
