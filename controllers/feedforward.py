@@ -44,7 +44,6 @@ from gpm._validate import as_array
 from gpm.board import TABLE2, Board, Friction
 from gpm.errors import InputError
 from gpm.kinematics import check_regular
-from gpm.robot import pin_indices
 
 
 class FeedForwardEquation(NamedTuple):
@@ -135,7 +134,7 @@ class FeedForward:
         self._T = np.ascontiguousarray(T)
         self._Tt = np.ascontiguousarray(T.T)
         # q = T theta: q[ia_i] = ta_i, q[ib_i] = tb_i - ta_i; tau = T^T tau_q (gpm.robot)
-        ia, ib = pin_indices(T)
+        ia, ib = robot.ia, robot.ib
         self._idx = (*ia, *ib)
         self._l = float(robot.params.length)
         to_torque = self.board.to_torque  # Table 2 [counts], [counts/(rad/s)] -> [N m], [N m s/rad]

@@ -50,7 +50,6 @@ from scipy.linalg.blas import daxpy
 
 from gpm.errors import ParameterError
 from gpm.plant import PlantParams
-from gpm.robot import pin_indices
 
 if TYPE_CHECKING:
     from gpm.robot import Robot
@@ -69,7 +68,7 @@ def friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> f
     Kq = robot.T @ (Minv - Minv @ A.T @ np.linalg.solve(A @ Minv @ A.T, A @ Minv)) @ robot.T.T
     slopes = plant.friction_slopes()
     s = np.zeros(6)
-    ia, ib = pin_indices(robot.T)
+    ia, ib = robot.ia, robot.ib
     s[ia], s[ib] = slopes[:3], slopes[3:]
     r = np.sqrt(s)
     return plant.dt * float(np.max(np.linalg.eigvalsh(r[:, None] * Kq * r[None, :])))
@@ -114,7 +113,7 @@ class Integrator:
         ps = robot.prox_settings  # a copy: the solver writes its iteration counts into it
         self.prox = pin.ProximalSettings(ps.absolute_accuracy, ps.relative_accuracy, ps.mu, ps.max_iter)
         # a torque tau_a on ta_i (tb_i free) is tau_q[ia[i]] = tau_a, tau_q[ib[i]] = 0 (tau = T^T tau_q)
-        self.ia, self.ib = pin_indices(robot.T)
+        self.ia, self.ib = robot.ia, robot.ib
         self.plant = plant
         b = plant.board
         f = plant.friction

@@ -28,14 +28,6 @@ CONSTRAINT_ROWS = np.array([0, 1, 3, 4])
 """Rows x, y of the two 3-D point constraints, in the order of H in eq 18."""
 
 
-def pin_indices(T: np.ndarray) -> tuple[list[int], list[int]]:
-    """(ia, ib): q = T theta holds active angle ta_i at q[ia[i]] and elbow i's relative angle
-    tb_i - ta_i at q[ib[i]] (:mod:`gpm.robot`)."""
-    ia = [int(np.flatnonzero((T[:, i] == 1) & (T[:, 3 + i] == 0))[0]) for i in range(3)]
-    ib = [int(np.flatnonzero(T[:, 3 + i] == 1)[0]) for i in range(3)]
-    return ia, ib
-
-
 def _as_modes(modes: npt.ArrayLike) -> np.ndarray:
     """Working modes (3,) of eq 1, each +1 or -1, or :class:`InputError`."""
     try:
@@ -83,9 +75,10 @@ class Robot:
             self.model = pin.buildModelFromXML(write_urdf(self.params))
         self.data = self.model.createData()
         self.T = np.zeros((6, 6))
-        for i in range(3):
-            ia = self.model.joints[self.model.getJointId(f"a{i + 1}")].idx_q
-            ib = self.model.joints[self.model.getJointId(f"b{i + 1}")].idx_q
+        # q[ia[i]] = ta_i (active joint i), q[ib[i]] = tb_i - ta_i (elbow i's relative angle)
+        self.ia = [self.model.joints[self.model.getJointId(f"a{i + 1}")].idx_q for i in range(3)]
+        self.ib = [self.model.joints[self.model.getJointId(f"b{i + 1}")].idx_q for i in range(3)]
+        for i, (ia, ib) in enumerate(zip(self.ia, self.ib, strict=True)):
             self.T[ia, i] = 1.0
             self.T[ib, 3 + i] = 1.0
             self.T[ib, i] = -1.0
