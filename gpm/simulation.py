@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from gpm import kinematics as kin
-from gpm._validate import as_array
+from gpm._validate import as_array, positive
 from gpm.errors import InputError, SingularityError
 from gpm.integrator import Integrator, check_friction_stiffness
 from gpm.plant import PlantParams
@@ -97,12 +97,7 @@ def simulate(
         raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}")
     if not callable(controller):
         raise InputError(f"controller must be callable as controller(t, theta_a), got {controller!r}")
-    try:
-        duration = float(duration)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"duration must be a number of seconds, got {duration!r}") from exc
-    if not (math.isfinite(duration) and duration > 0.0):
-        raise InputError(f"duration={duration!r} s must be finite and > 0")
+    duration = positive("duration", duration, "s")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError(f"seed={seed!r} must be an integer >= 0 (runs are reproducible by default)")
     theta, dtheta = _initial_state(robot, theta0, p0, dtheta0)
@@ -180,7 +175,7 @@ def _command(u: npt.ArrayLike, t: float) -> tuple[float, float, float]:
 def _diverged(t: float, theta: np.ndarray, dtheta: np.ndarray, plant: PlantParams) -> SingularityError:
     """The error raised when the integrated state stops being finite (theta, dtheta: the last
     finite state [rad, rad/s])."""
-    sines = np.abs(np.sin(theta[3:] - theta[:3]))
+    sines = np.abs(kin.chain_sines(theta[None])[0])
     return SingularityError(
         f"the simulation diverged before t={t:.6g} s (state not finite); at t={t - plant.period:.6g} s "
         f"max |dtheta|={np.max(np.abs(dtheta)):.3g} rad/s and min |sin(tb_i - ta_i)|={sines.min():.3g} "

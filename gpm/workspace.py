@@ -14,6 +14,7 @@ import numpy as np
 
 from gpm._validate import as_array
 from gpm.errors import InputError, WorkspaceError
+from gpm.kinematics import chain_sines
 
 if TYPE_CHECKING:
     from gpm.robot import Robot
@@ -65,7 +66,7 @@ def check_workspace(robot: Robot, traj: Trajectory, min_sine: float = 0.1) -> No
             f"{tuple(base[i])} m is outside (0, 2 l={params.reach:.9g} m] (eq 2)"
         )
     theta = robot.inverse_kinematics(traj.p)
-    sines = np.abs(np.sin(theta[:, 3:] - theta[:, :3]))
+    sines = np.abs(chain_sines(theta))
     if np.min(sines) < min_sine:
         k, i = np.unravel_index(int(np.argmin(sines)), sines.shape)
         raise WorkspaceError(

@@ -441,7 +441,7 @@ def test_initial_point_out_of_the_workspace_is_refused(robot: gpm.Robot) -> None
     [
         ({"duration": -1.0}, gpm.InputError, r"duration=-1\.0 s must be finite and > 0"),
         ({"duration": math.nan}, gpm.InputError, r"duration=nan"),
-        ({"duration": "long"}, gpm.InputError, r"duration must be a number of seconds, got 'long'"),
+        ({"duration": "long"}, gpm.InputError, r"duration must be a number \[s\], got 'long'"),
         ({"p0": None}, gpm.InputError, r"exactly one of theta0 \(6,\) \[rad\] or p0"),
         ({"theta0": np.zeros(6)}, gpm.InputError, r"exactly one of theta0"),
         ({"p0": (0.2, np.nan)}, gpm.InputError, r"p0 contains NaN"),
