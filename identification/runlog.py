@@ -24,19 +24,6 @@ CSV_HEADER = "t [s],theta_a1 [rad],theta_a2 [rad],theta_a3 [rad],u1 [counts],u2 
 MIN_LOG_SAMPLES = 3
 
 
-def applied_command(result: Any) -> np.ndarray:
-    """The commands a :func:`gpm.simulate` run applied (N+1, 3) [counts]: clipped to +-command_limit.
-
-    ``result.applied_command`` if the simulator records it, else ``result.command`` (the
-    controller's values) clipped to ``result.plant.command_limit``, as the plant does.
-    """
-    applied = getattr(result, "applied_command", None)
-    if applied is not None:
-        return np.asarray(applied, dtype=float)
-    lim = float(result.plant.command_limit)
-    return np.clip(np.asarray(result.command, dtype=float), -lim, lim)
-
-
 def as_series(x: npt.ArrayLike, name: str, width: int | None) -> np.ndarray:
     """``x`` as a read-only finite float array of shape (N,) (``width`` None) or (N, width)."""
     try:
@@ -103,8 +90,8 @@ class RunLog:
     @classmethod
     def from_simulation(cls, result: Any) -> RunLog:
         """What the robot would log of a :func:`gpm.simulate` run: t, ``theta_a_measured`` and the
-        commands the board output, :func:`applied_command` (clipped to the plant's limit)."""
-        return cls(t=result.t, theta_a=result.theta_a_measured, command=applied_command(result))
+        commands the board output, ``result.applied_command`` (clipped to the plant's limit)."""
+        return cls(t=result.t, theta_a=result.theta_a_measured, command=result.applied_command)
 
     # ---------------------------------------------------------------- files
     def save(self, path: str | Path) -> Path:

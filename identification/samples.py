@@ -32,7 +32,7 @@ from scipy import signal
 from gpm.errors import IdentificationError, InputError
 from gpm.robot import Robot
 from identification.lstsq import IdentificationWarning
-from identification.runlog import RunLog, applied_command, as_series
+from identification.runlog import RunLog, as_series
 
 DEFAULT_CUTOFF = 20.0
 """Default low-pass cut-off of :func:`from_log` [Hz]."""
@@ -102,14 +102,14 @@ def from_simulation(result: Any, robot: Robot) -> Samples:
 
     The accelerations at each instant t_k are the constrained forward dynamics (eq 15) of the true
     state under the torque the joints received, ``tau - friction`` (both recorded by the simulator);
-    the commands are the applied (clipped) ones, :func:`identification.runlog.applied_command`. Use
+    the commands are the applied (clipped) ones, ``result.applied_command``. Use
     them to test the identification equations exactly; a real log only has what
     :meth:`RunLog.from_simulation` keeps.
     """
     theta, dtheta = np.asarray(result.theta), np.asarray(result.dtheta)
     net = np.asarray(result.tau) - np.asarray(result.friction)
     ddtheta = np.array([robot.forward_dynamics(theta[n], dtheta[n], net[n]) for n in range(theta.shape[0])])
-    return Samples(result.t, theta, dtheta, ddtheta, applied_command(result))
+    return Samples(result.t, theta, dtheta, ddtheta, result.applied_command)
 
 
 def from_log(

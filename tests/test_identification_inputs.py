@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import warnings
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -71,18 +70,6 @@ def test_runlog_file_errors(tmp_path):
 
 
 # ------------------------------------------------------------------ saturation
-def test_runlog_of_a_simulation_keeps_the_applied_command():
-    """The log holds what the board output: the controller's command clipped to the DAC limit."""
-    u = np.array([[100.0, -50000.0, 40000.0], [0.0, 1.0, -2.0], [32767.0, -32768.0, 5.0]])
-    fake = SimpleNamespace(
-        t=np.arange(3) * 0.002, theta_a_measured=np.zeros((3, 3)), command=u, plant=gpm.PlantParams()
-    )
-    expected = np.array([[100.0, -32767.0, 32767.0], [0.0, 1.0, -2.0], [32767.0, -32767.0, 5.0]])
-    np.testing.assert_array_equal(RunLog.from_simulation(fake).command, expected)
-    fake.applied_command = np.ones((3, 3))  # the simulator's record takes precedence
-    np.testing.assert_array_equal(RunLog.from_simulation(fake).command, np.ones((3, 3)))
-
-
 def test_a_real_simulation_logs_clipped_commands(robot):
     traj = gpm.preset("circle-0.2")
     plant = gpm.PlantParams(command_limit=200.0)
@@ -90,7 +77,9 @@ def test_a_real_simulation_logs_clipped_commands(robot):
     ref = traj.joints(robot).theta[0, :3]
     result = gpm.simulate(robot, lambda t, th: kp * (ref + 0.01 - th), 0.05, p0=traj.p[0], plant=plant)
     assert np.max(np.abs(result.command)) > 200.0
-    np.testing.assert_array_equal(RunLog.from_simulation(result).command, np.clip(result.command, -200, 200))
+    # the log holds what the board output: the torque the plant applied, times k (eq 24)
+    np.testing.assert_allclose(RunLog.from_simulation(result).command, result.tau * 1481.6, rtol=1e-12)
+    assert np.max(np.abs(RunLog.from_simulation(result).command)) == 200.0
 
 
 def test_from_log_drops_saturated_samples_and_their_filter_window(robot):
