@@ -250,5 +250,7 @@ def test_cached_excitation_is_feasible_and_better_conditioned_than_the_circle(ro
 def test_optimize_excitation_lowers_the_condition_number_within_limits(robot):
     result = exc.optimize_excitation(robot, starts=3, max_evaluations=60, samples=100, seed=3)
     assert result.check.feasible
-    assert result.cond <= result.cond_start * (1 + 1e-12)
+    # the optimizer must do better than its best random start (measured: 87.6 -> 53.0 here); the
+    # return rule (never worse than the start) alone would pass a no-op optimizer
+    assert result.cond < 0.8 * result.cond_start
     assert result.evaluations <= 3 + 60 + 5
