@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import gpm
-from controllers import PAPER_GAINS, PD, AugmentedPD, MotorFailure, make_distribution
+from controllers import PAPER_GAINS, PD, AugmentedPD, MotorFailure, QPDistribution, make_distribution
 from controllers.experiments import (
     NOMINAL,
     PAPER_RMSE_MM,
@@ -297,18 +297,13 @@ def test_screened_fast_path_equals_the_general_qp_solve(robot):
 
 @pytest.mark.parametrize(
     "options",
-    [
-        {},
-        {"failure": MotorFailure(2, 0.2)},
-        {"limit": 1.2},
-        {"rate_limit": 50.0},
-        {"weights": [1.0, 2.0, 3.0]},
-    ],
-    ids=["default", "failure", "limit", "rate", "weights"],
+    [{}, {"failure": MotorFailure(2, 0.2)}, {"limit": 1.2}],
+    ids=["default", "failure", "limit"],  # (a rate limit or weights W != I bypass the fast path)
 )
 def test_fast_path_changes_no_command_in_closed_loop(robot, options):
     """The same closed loop with the float-only fast path and without it (every sample through
-    ``QPDistribution.solve``): identical commands and statuses, with bounds active or not."""
+    ``QPDistribution.solve``): identical commands and statuses, with bounds active or not; and
+    the fast path is really taken where no bound binds (the screened minimum-norm torque)."""
     traj = preset("line-0.5")
 
     def run(fast: bool):
@@ -318,6 +313,20 @@ def test_fast_path_changes_no_command_in_closed_loop(robot, options):
         res = gpm.simulate(robot, ctl, 0.4, p0=traj.p[0])
         return res.command, ctl.statuses
 
-    (u_fast, s_fast), (u_slow, s_slow) = run(True), run(False)
+    calls = []
+    original = QPDistribution.screened
+
+    def counted(self, values, t):
+        out = original(self, values, t)
+        calls.append(out is not None)
+        return out
+
+    QPDistribution.screened = counted
+    try:
+        (u_fast, s_fast), (u_slow, s_slow) = run(True), run(False)
+    finally:
+        QPDistribution.screened = original
+    if not options.get("limit"):
+        assert sum(calls) > 0.4 * len(calls)  # the fast path served its share of the samples
     np.testing.assert_allclose(u_fast, u_slow, rtol=1e-12, atol=1e-9)
     assert s_fast == s_slow

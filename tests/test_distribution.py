@@ -246,12 +246,11 @@ def test_failed_motor_3_on_the_circle_singular_infeasible_or_exact():
         d = make_distribution(name, ROBOT, failure=MotorFailure(2, 3.4))
         for k in np.flatnonzero(traj.t >= 3.4)[::2]:
             m = (jt.theta[k], jt.dtheta[k], jt.ddtheta[k])
-            _, _, _, _, tp, n = truth(*m)
+            Ga, b, _, _, tp, n = truth(*m)
             res = d(*m, t=traj.t[k])
-            two = tp - tp[2] / n[2] * n
-            np.testing.assert_allclose(
-                np.linalg.norm(two), np.hypot(np.linalg.norm(tp), tp[2] / n[2]), rtol=1e-9
-            )
+            two = tp - tp[2] / n[2] * n  # the point of the solution line with tau_3 = 0
+            # = the unique torque of motors 1 and 2 alone: G_a[:2]^T tau_12 = b
+            np.testing.assert_allclose(two[:2], np.linalg.solve(Ga[:2].T, b), rtol=1e-7, atol=1e-9)
             expected = (
                 "singular" if abs(n[2]) < 1e-2 else ("infeasible" if np.abs(two).max() > LIMIT else "optimal")
             )
