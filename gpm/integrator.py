@@ -63,9 +63,8 @@ def friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> f
     the constraint manifold, eqs 15 and 20), K_q = T K T^T in Pinocchio coordinates, S the
     diagonal of friction slopes on q (active angles, elbows' relative angles).
     """
-    Minv = np.linalg.inv(robot.mass_matrix(theta))
-    A = robot.constraint_jacobian(theta)
-    Kq = robot.T @ (Minv - Minv @ A.T @ np.linalg.solve(A @ Minv @ A.T, A @ Minv)) @ robot.T.T
+    K = np.linalg.solve(robot.mass_matrix(theta), robot.projector(theta))  # M^-1 P, P of eq 22
+    Kq = robot.T @ K @ robot.T.T
     slopes = plant.friction_slopes()
     s = np.zeros(6)
     ia, ib = robot.ia, robot.ib

@@ -155,8 +155,8 @@ def _initial_state(
             f"dtheta0={dtheta.round(9)} rad/s violates the velocity closure: |A dtheta|="
             f"{np.max(np.abs(r)):.3g} m/s > 1e-6 m/s (eq 20); use dtheta = G(theta) dp"
         )
-    Minv_At = np.linalg.solve(robot.mass_matrix(theta), A.T)
-    return theta, dtheta - Minv_At @ np.linalg.solve(A @ Minv_At, r)
+    # P^T dtheta = dtheta - M^-1 A^T (A M^-1 A^T)^-1 A dtheta: the M-orthogonal projection (eq 22)
+    return theta, robot.projector(theta).T @ dtheta
 
 
 def _command(u: npt.ArrayLike, t: float) -> tuple[float, float, float]:
