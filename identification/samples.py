@@ -86,15 +86,19 @@ class Samples:
             self.t[i], self.theta[i], self.dtheta[i], self.ddtheta[i], self.command[i], self.measured
         )
 
-    def moving(self, threshold: float) -> Samples:
-        """The samples where every active joint moves: |dta_i| > threshold [rad/s] for i = 1, 2, 3.
+    def moving_mask(self, threshold: float) -> np.ndarray:
+        """True (N,) where every active joint moves: |dta_i| > threshold [rad/s], i = 1, 2, 3.
 
         Eq 23's sign(dta_i) is undefined at rest, and an estimated velocity near zero may have
         the wrong sign.
         """
         if not (np.isfinite(threshold) and threshold >= 0):
-            raise InputError(f"velocity threshold={threshold!r} rad/s must be finite and >= 0")
-        return self.select(np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1))
+            raise InputError(f"velocity_threshold={threshold!r} rad/s must be finite and >= 0")
+        return np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1)
+
+    def moving(self, threshold: float) -> Samples:
+        """The samples of :meth:`moving_mask`."""
+        return self.select(self.moving_mask(threshold))
 
 
 def from_simulation(result: Any, robot: Robot) -> Samples:

@@ -2,7 +2,8 @@
 
 Per sample n the identification equations are W_n x = y_n (r rows). Before stacking:
 
-1. *Parallel filtering* (optional, default on): every column of W and y is passed, as a time
+1. *Parallel filtering* (optional; off by default, ``parallel_cutoff=None``): every column of W
+   and y is passed, as a time
    series, through the same zero-phase Butterworth low-pass filter. A linear filter applied to both
    sides keeps W x = y exact for any x, so nothing is lost on exact data; on measured data it
    removes, identically from both sides, what the state estimate cannot follow, chiefly the steps
@@ -79,13 +80,6 @@ def time_positions(t: np.ndarray) -> np.ndarray:
     return pos
 
 
-def moving_mask(samples: Samples, velocity_threshold: float) -> np.ndarray:
-    """True where every |dta_i| > velocity_threshold [rad/s]."""
-    if not (np.isfinite(velocity_threshold) and velocity_threshold >= 0):
-        raise InputError(f"velocity_threshold={velocity_threshold!r} rad/s must be finite and >= 0")
-    return np.all(np.abs(samples.dtheta[:, :3]) > velocity_threshold, axis=1)
-
-
 def parallel_filter(x: np.ndarray, t: np.ndarray, cutoff: float) -> np.ndarray:
     """x (N, ...) filtered along time by the zero-phase Butterworth low-pass at ``cutoff`` [Hz].
 
@@ -139,7 +133,7 @@ def stack(
     """
     n = len(samples)
     w = sample_weights(weights, n)
-    mask = moving_mask(samples, velocity_threshold)
+    mask = samples.moving_mask(velocity_threshold)
     used = int(mask.sum())
     if used < min_samples:
         raise IdentificationError(
