@@ -2,14 +2,14 @@
 
 Per sample n the identification equations are W_n x = y_n (r rows). Before stacking:
 
-1. *Parallel filtering* (optional; off by default, ``parallel_cutoff=None``): every column of W
-   and y is passed, as a time
-   series, through the same zero-phase Butterworth low-pass filter. A linear filter applied to both
-   sides keeps W x = y exact for any x, so nothing is lost on exact data; on measured data it
-   removes, identically from both sides, what the state estimate cannot follow, chiefly the steps
-   of the Coulomb term of eq 23 at velocity reversals, which the command contains but a filtered
-   velocity smooths (Gautier 1997, "Dynamic identification of robots with power model", ICRA, and
-   Khalil and Dombre 2002, section 12.5.2, "parallel filtering"). It needs uniformly sampled data.
+1. *Parallel filtering* (optional; off by default, ``parallel_cutoff=None``): every column of W and
+   y is passed, as a time series, through the same zero-phase Butterworth low-pass filter. A linear
+   filter applied to both sides keeps W x = y exact for any x, so nothing is lost on exact data; on
+   measured data it removes, identically from both sides, what the state estimate cannot follow,
+   chiefly the steps of the Coulomb term of eq 23 at velocity reversals, which the command contains
+   but a filtered velocity smooths (Gautier 1997, "Dynamic identification of robots with power
+   model", ICRA, and Khalil and Dombre 2002, section 12.5.2, "parallel filtering"). It needs
+   uniformly sampled data.
 2. *Selection*: samples where some |dta_i| <= the velocity threshold are dropped (sign(dta_i) in
    eq 23 undefined there, the estimated sign unreliable), after the filter so that the filter sees
    a continuous series.
