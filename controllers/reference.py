@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from gpm import Robot
+from gpm import Robot, Trajectory, check_workspace
 from gpm.errors import InputError
 
 
@@ -66,6 +66,8 @@ class JointReference:
             p, dp, ddp = (
                 np.column_stack([np.interp(when, t, x[:, j]) for j in range(2)]) for x in (p, dp, ddp)
             )
+        if isinstance(trajectory, Trajectory):
+            check_workspace(robot, trajectory)  # the margin every consumer of a reference gets
         jt = robot.joint_trajectory(p, dp, ddp)
         self.p = p
         self.theta = np.vstack([jt.theta, jt.theta[-1]])

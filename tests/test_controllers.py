@@ -330,3 +330,12 @@ def test_fast_path_changes_no_command_in_closed_loop(robot, options):
         assert sum(calls) > 0.4 * len(calls)  # the fast path served its share of the samples
     np.testing.assert_allclose(u_fast, u_slow, rtol=1e-12, atol=1e-9)
     assert s_fast == s_slow
+
+
+def test_controllers_refuse_a_reference_at_the_workspace_boundary(robot):
+    """d1 = 0.4875 m < 2 l: reachable, but |sin(tb1 - ta1)| = sin(2 arccos(d1 / 2l)) = 0.09 < 0.1:
+    a controller is not built on it (as gpm.Trajectory.joints refuses it)."""
+    edge = gpm.line(start=(0.40, 0.25), end=(0.4875, 0.25), vmax=0.1, amax=1.0)
+    for make in (lambda: PD(edge, robot), lambda: AugmentedPD(edge, robot, distribution="qp")):
+        with pytest.raises(gpm.WorkspaceError, match=r"chain 1 is nearly stretched"):
+            make()
