@@ -1,56 +1,38 @@
 """Controllers of the GPM2002 and torque-distribution strategies (built on :mod:`gpm`).
 
 - :class:`PD` (eqs 29-30) and :class:`AugmentedPD` (eqs 31-33, or any distribution strategy),
-  with gains :class:`PDGains` in board units;
-- distribution strategies (:data:`STRATEGIES`, :func:`make_distribution`): paper (eq 32), pinv,
-  qp, preload, minmax, all sharing the exact feed-forward of :mod:`controllers.feedforward`;
-- :func:`compare_distributions` and the figures of :mod:`controllers.plots`;
-- the paper's experiments (:mod:`controllers.experiments`: :func:`track`,
-  :func:`reproduce_tracking`, :func:`distribute`, :func:`motor_failures`, the nominal model
-  :data:`NOMINAL`) and :func:`reproduce` (:mod:`controllers.reproduce`), the CLI's entry points.
+  with gains :class:`PDGains` in board units, on the sampled reference :class:`JointReference`;
+- the exact feed-forward equation FF (:class:`FeedForward`) and the distribution strategies
+  (:data:`STRATEGIES`, :func:`make_distribution`): paper (eq 32), pinv, qp, preload, minmax, one
+  :class:`Distribution` subclass each, solved exactly on the solution line
+  (:mod:`controllers.solution_line`);
+- :func:`compare_distributions` along a trajectory;
+- the controllers' model :data:`NOMINAL` (:class:`NominalModel`).
+
+The paper's experiment runs, tables and figures are the application layer's (:mod:`gpm.app`).
 """
 
-from controllers.compare import Comparison, StrategyStats, compare_distributions
-from controllers.distribution import (
-    SINGULAR_TOL,
-    STATUSES,
-    STRATEGIES,
-    Distribution,
-    DistributionResult,
-    MotorFailure,
-    make_distribution,
-)
-from controllers.experiments import (
-    CONTROLLERS,
-    EXPERIMENTS,
-    PAPER_RMSE_MM,
-    TrackingRun,
-    distribute,
-    motor_failures,
-    reproduce_tracking,
-    track,
-    tracking_table,
-)
-from controllers.explicit import MinMaxDistribution, PaperDistribution, PinvDistribution
+from controllers.augmented_pd import AugmentedPD
+from controllers.comparison import Comparison, StrategyStats, compare_distributions
+from controllers.distribution import SINGULAR_TOL, Distribution, DistributionResult, MotorFailure, Status
 from controllers.feedforward import FeedForward, FeedForwardEquation
+from controllers.gains import PAPER_GAINS, PDGains
+from controllers.minmax import MinMaxDistribution
 from controllers.nominal import NOMINAL, PERFECT, NominalModel
-from controllers.pd import PAPER_GAINS, PD, AugmentedPD, PDGains
-from controllers.plots import plot_torque_panels, plot_torques, plot_tracking_errors, write_figures
+from controllers.paper_distribution import PaperDistribution
+from controllers.pd import PD
+from controllers.pinv import PinvDistribution
 from controllers.preload import PreloadDistribution
 from controllers.qp import QPDistribution
 from controllers.reference import JointReference
-from controllers.reproduce import Reproduction, reproduce
+from controllers.strategies import STRATEGIES, make_distribution
 
 __all__ = [
-    "CONTROLLERS",
-    "EXPERIMENTS",
     "NOMINAL",
     "PAPER_GAINS",
-    "PAPER_RMSE_MM",
     "PD",
     "PERFECT",
     "SINGULAR_TOL",
-    "STATUSES",
     "STRATEGIES",
     "AugmentedPD",
     "Comparison",
@@ -67,19 +49,8 @@ __all__ = [
     "PinvDistribution",
     "PreloadDistribution",
     "QPDistribution",
-    "Reproduction",
+    "Status",
     "StrategyStats",
-    "TrackingRun",
     "compare_distributions",
-    "distribute",
     "make_distribution",
-    "motor_failures",
-    "plot_torque_panels",
-    "plot_torques",
-    "plot_tracking_errors",
-    "reproduce",
-    "reproduce_tracking",
-    "track",
-    "tracking_table",
-    "write_figures",
 ]

@@ -2,23 +2,20 @@
 
 Every strategy solves, or approximates, equation (FF) of :mod:`controllers.feedforward`,
 G_a^T tau_a = b, whose solutions are the line tau_a = tau_p + s n (s: internal force along the
-unit null-space direction n, oriented as in :mod:`controllers.feedforward`). One interface: a strategy
-is called with the desired pose and motion (theta, dtheta, ddtheta (6,) each, and the time t [s])
-and returns a :class:`DistributionResult`. Strategies:
-
-- ``paper``: eq 32 + eq 33, D_a + f_a (drops the passive rows and the constraint force);
-- ``pinv``: tau_p, the minimum 2-norm solution (closed form);
-- ``qp``: min tau^T W tau with motor limits and an optional torque-rate limit (proxsuite);
-- ``preload``: ``qp`` plus |tau_i| >= margin by an antagonistic internal force (Mueller 2005;
-  :mod:`controllers.preload`);
-- ``minmax``: min max_i |tau_i| within the motor limits (exact, on the line).
+unit null-space direction n). One interface, the base class :class:`Distribution`: a strategy is
+called with the desired pose and motion (theta, dtheta, ddtheta (6,) each, and the time t [s]) or,
+in a control loop, given the tabulated equation of the sample (:meth:`Distribution.solve`), and
+returns a :class:`DistributionResult`. The strategies (:mod:`controllers.strategies`) are one
+subclass each: ``paper`` (eq 32 + eq 33), ``pinv``, ``qp``, ``preload``, ``minmax``; their exact
+solutions on the line are :mod:`controllers.solution_line`'s.
 
 Constraints are hard (motor limits, a failed motor held at zero torque) or soft (rate limit,
 preload). Fallback, always reported in ``status``: a preload whose margins are met only in part
-says so ("partial", with the per-motor mask ``preloaded``); when the soft constraints leave no
-solution of FF, they are dropped ("relaxed"); when even the hard ones leave none, the torque
-within the hard bounds closest to FF in least squares is applied ("infeasible", with its
-residual), since a motor cannot exceed its limit anyway.
+says so (:attr:`Status.PARTIAL`, with the per-motor mask ``preloaded``); when the soft constraints
+leave no solution of FF, they are dropped (:attr:`Status.RELAXED`); when even the hard ones leave
+none, the torque within the hard bounds closest to the solution line is applied
+(:attr:`Status.INFEASIBLE`, with that distance as its residual [N m]), since a motor cannot exceed
+its limit anyway.
 
 Failed motor j and singularity. The two remaining motors then have the unique solution of FF
 with tau_j = 0, tau = tau_p - (tau_p,j / n_j) n, of norm sqrt(|tau_p|^2 + (tau_p,j / n_j)^2)
@@ -26,40 +23,53 @@ with tau_j = 0, tau = tau_p - (tau_p,j / n_j) n, of norm sqrt(|tau_p|^2 + (tau_p
 motors. n_j is the 2x2 minor of the two remaining rows of G_a over the norm of all three minors
 (n is their cross product), so |n_j| -> 0 at the direct singularity of the remaining two-chain
 mechanism (its distal links parallel). Where |n_j| < ``singular_tol`` (default 1e-2: an
-amplification of up to 100) the sample is reported "singular" and the least-squares torque
-within the hard bounds is applied (exact where it fits within them). A strategy never returns a
-torque outside the hard bounds without saying so.
+amplification of up to 100) the sample is reported :attr:`Status.SINGULAR` and the torque within
+the hard bounds nearest to FF is applied (the exact two-motor torque where it fits). A strategy
+never returns a torque outside the hard bounds without saying so.
 """
 
 from __future__ import annotations
 
-import math
 import time
+from dataclasses import dataclass
+from enum import Enum
 from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-from controllers.fallback import least_squares_within
+from controllers import solution_line as line
 from controllers.feedforward import FeedForward, FeedForwardEquation
-from gpm import Robot
-from gpm.board import Board, Friction
-from gpm.errors import InfeasibleError, InputError
-from gpm.plant import DAC_LIMIT
+from gpm import DAC_LIMIT, Board, Friction, InfeasibleError, InputError, Robot
+from gpm.validation import as_array, finite, in_range, integer, per_motor
 
-OPTIMAL = "optimal"
-APPROXIMATE = "approximate"
-PARTIAL = "partial"
-RELAXED = "relaxed"
-INFEASIBLE = "infeasible"
-SINGULAR = "singular"
-NOT_CONVERGED = "not_converged"
-STATUSES = (OPTIMAL, APPROXIMATE, PARTIAL, RELAXED, INFEASIBLE, SINGULAR, NOT_CONVERGED)
-"""Result statuses: solved; eq 32 (not meant to solve FF); FF and every hard and rate bound met,
-some preload margin not (``DistributionResult.preloaded``); soft constraints dropped; no torque
-within the hard bounds (least-squares fallback); failed motor near the singularity of the two
-remaining chains (|n_j| < singular_tol, same fallback); solver stopped early (exact 1-D solution
-on the line applied instead)."""
+
+class Status(str, Enum):
+    """How a distribution result was obtained (its value is the JSON string)."""
+
+    OPTIMAL = "optimal"
+    """Solved: FF and every bound met, the strategy's optimum."""
+    APPROXIMATE = "approximate"
+    """Eq 32, not meant to solve FF (``paper``)."""
+    PARTIAL = "partial"
+    """FF and every hard and rate bound met, some preload margin not (``preloaded``)."""
+    RELAXED = "relaxed"
+    """Soft constraints (rate limit, preload) dropped to meet FF within the hard bounds."""
+    INFEASIBLE = "infeasible"
+    """No torque within the hard bounds meets FF: the nearest one is applied."""
+    SINGULAR = "singular"
+    """Failed motor near the singularity of the two remaining chains (|n_j| < singular_tol)."""
+    NOT_CONVERGED = "not_converged"
+    """proxsuite stopped early (``solver="proxsuite"``): the exact line solution is applied."""
+
+    def __str__(self) -> str:
+        return self.value
+
+    @property
+    def feasible(self) -> bool:
+        """Whether a result with this status meets FF within the hard bounds by construction."""
+        return self in (Status.OPTIMAL, Status.PARTIAL, Status.RELAXED, Status.NOT_CONVERGED)
+
 
 SINGULAR_TOL = 1e-2
 """Default ``singular_tol``: a failed motor j's two remaining chains count as singular where
@@ -67,34 +77,69 @@ SINGULAR_TOL = 1e-2
 torque of the three motors (module docstring)."""
 
 
+class Box(NamedTuple):
+    """Bounds on the three motor torques [N m]: arrays for the records, tuples for the line kernels.
+
+    Attributes:
+        lower: Lower bounds (3,) [N m] (read-only).
+        upper: Upper bounds (3,) [N m] (read-only).
+        lo: The same lower bounds as floats.
+        hi: The same upper bounds as floats.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    lo: tuple[float, float, float]
+    hi: tuple[float, float, float]
+
+    @classmethod
+    def of(cls, lower: npt.ArrayLike, upper: npt.ArrayLike) -> Box:
+        """The box [lower, upper] (each (3,) [N m])."""
+        lo, hi = _frozen(np.asarray(lower, dtype=float)), _frozen(np.asarray(upper, dtype=float))
+        return cls(lo, hi, tuple(lo.tolist()), tuple(hi.tolist()))  # type: ignore[arg-type]
+
+
 class DistributionResult(NamedTuple):
-    """Motor torques of one sample and how well they do.
+    """Motor torques of one sample and how well they do; what is derived from them is computed on
+    access, from the sample's equation (:attr:`equation`).
 
     Attributes:
         tau: Motor torques (3,) [N m].
-        residual: Distance of tau from the exact solutions of FF [N m] (0 if exact).
-        active: Per motor -1 at its lower bound, +1 at its upper bound, 0 free (3,).
-        status: One of :data:`STATUSES`.
-        solve_time: Wall time of the distribution (solver included) [s].
-        internal: Internal-force level s = n . tau [N m] (0 for ``pinv``). s > 0 puts the three
-            distal links in tension where their directions positively span the plane (O inside the
-            triangle of the elbows B_i); elsewhere one of them is compressed
-            (:mod:`controllers.feedforward`).
+        status: A :class:`Status`.
+        solve_time: Wall time of the distribution [s].
         lower: Lower bounds enforced on tau (3,) [N m].
         upper: Upper bounds enforced on tau (3,) [N m].
+        equation: The sample's equation FF (:class:`controllers.FeedForwardEquation`).
         preloaded: ``preload`` only: per motor, True where its full margin is met,
             sign(n_i) tau_i >= margin_i (3,) bool; None for the other strategies.
     """
 
     tau: np.ndarray
-    residual: float
-    active: np.ndarray
-    status: str
+    status: Status
     solve_time: float
-    internal: float
     lower: np.ndarray
     upper: np.ndarray
+    equation: FeedForwardEquation
     preloaded: np.ndarray | None = None
+
+    @property
+    def residual(self) -> float:
+        """Distance of tau from the exact solutions of FF [N m] (0 if exact):
+        :meth:`controllers.FeedForwardEquation.residual`."""
+        return self.equation.residual(self.tau)
+
+    @property
+    def internal(self) -> float:
+        """Internal-force level s = n . tau [N m] (0 for ``pinv``). s > 0 puts the three distal
+        links in tension where their directions positively span the plane (O inside the triangle
+        of the elbows B_i); elsewhere one of them is compressed (:func:`gpm.kinematics.null_direction`)."""
+        return float(self.equation.n @ self.tau)
+
+    @property
+    def active(self) -> np.ndarray:
+        """Per motor -1 at its lower bound (also a pinned one, lower = upper), +1 at its upper,
+        0 free (3,), within 1e-8 N m."""
+        return active_set(self.tau, self.lower, self.upper)
 
     def feasible(self, atol: float = 1e-6, bound_tol: float = 1e-8) -> bool:
         """True if tau satisfies FF within ``atol`` [N m] and lies within the bounds (+/- bound_tol)."""
@@ -104,17 +149,19 @@ class DistributionResult(NamedTuple):
         return within and self.residual <= atol
 
     def check(self, atol: float = 1e-6, bound_tol: float = 1e-8) -> DistributionResult:
-        """This result if :meth:`feasible`, else :class:`InfeasibleError` naming what failed."""
+        """This result if :meth:`feasible`, else :class:`gpm.InfeasibleError` naming what failed."""
         if not self.feasible(atol, bound_tol):
             raise InfeasibleError(
-                f"distribution status={self.status!r}: tau={self.tau.round(6)} N m, residual "
+                f"distribution status={self.status.value!r}: tau={self.tau.round(6)} N m, residual "
                 f"{self.residual:.3g} N m (atol {atol:.3g}), "
-                f"bounds [{self.lower.round(6)}, {self.upper.round(6)}]"
+                f"bounds [{self.lower.round(6)}, {self.upper.round(6)}]",
+                result=self,
             )
         return self
 
 
-class MotorFailure(NamedTuple):
+@dataclass(frozen=True)
+class MotorFailure:
     """A motor whose torque is zero from a given time on.
 
     Attributes:
@@ -125,31 +172,54 @@ class MotorFailure(NamedTuple):
     motor: int
     time: float = 0.0
 
+    def __post_init__(self) -> None:
+        motor = integer("failure motor (0-based)", self.motor, minimum=0)
+        if motor > 2:
+            raise InputError(
+                f"failure motor={motor} must be 0, 1 or 2 (0-based: the paper's motors 1, 2, 3)",
+                name="motor",
+                value=motor,
+                expected="0, 1 or 2",
+            )
+        object.__setattr__(self, "motor", motor)
+        object.__setattr__(self, "time", finite("failure time", self.time, "s"))
 
-def _limit(limit: npt.ArrayLike | None, board: Board) -> np.ndarray:
-    if limit is None:
-        return np.full(3, float(board.to_torque(DAC_LIMIT)))
-    lim = np.broadcast_to(np.asarray(limit, dtype=float), (3,)).copy()
-    if not np.all(np.isfinite(lim) & (lim > 0)):
-        raise InputError(f"limit={limit!r} N m must be finite and > 0 (scalar or 3 values)")
-    return lim
 
-
-def active_set(tau: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float = 1e-8) -> np.ndarray:
+def active_set(tau: npt.ArrayLike, lower: np.ndarray, upper: np.ndarray, tol: float = 1e-8) -> np.ndarray:
     """-1 where tau is at its lower bound (also a pinned one, lower = upper), +1 at its upper, else 0."""
     return np.array(
         [
             -1 if x <= lo + tol else (1 if x >= hi - tol else 0)
-            for x, lo, hi in zip(tau.tolist(), lower.tolist(), upper.tolist(), strict=True)
+            for x, lo, hi in zip(np.asarray(tau).tolist(), lower.tolist(), upper.tolist(), strict=True)
         ],
         dtype=np.int8,
     )
 
 
 def _frozen(x: np.ndarray) -> np.ndarray:
-    x = x.copy()
+    x = np.array(x, dtype=float)
     x.flags.writeable = False
     return x
+
+
+def weight_matrix(weights: npt.ArrayLike | None) -> np.ndarray | None:
+    """W of the cost tau^T W tau: None (identity), (3,) positive diagonal or (3, 3) SPD, else InputError."""
+    if weights is None:
+        return None
+    expected = "3 positive values or a 3x3 symmetric positive definite matrix"
+    try:
+        W = as_array(weights, np.shape(weights), "weights")  # type: ignore[arg-type]
+    except InputError as exc:
+        raise InputError(
+            f"weights={weights!r} must be {expected}", name="weights", value=weights, expected=expected
+        ) from exc
+    if W.shape == (3,):
+        W = np.diag(W)
+    if W.shape != (3, 3) or not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() <= 0:
+        raise InputError(
+            f"weights={weights!r} must be {expected}", name="weights", value=weights, expected=expected
+        )
+    return W
 
 
 class Distribution:
@@ -159,7 +229,8 @@ class Distribution:
         robot: Nominal model (the controller's).
         board: Unit conversions; default ``Board()``.
         friction: Nominal friction (eq 33) included in FF; default Table 2.
-        limit: Motor torque limits [N m], scalar or (3,); default 32767 counts / k = 22.1 N m.
+        limit: Motor torque limits [N m], scalar or (3,); default the DAC's, 32767 counts / k =
+            22.1 N m (:data:`gpm.DAC_LIMIT`).
         failure: A motor forced to zero torque from a time on (strategies that honour it).
         weights: W of the cost tau^T W tau, (3,) diagonal or (3, 3) symmetric positive definite.
         singular_tol: A failed motor j's two remaining chains count as singular where |n_j| < this
@@ -182,102 +253,87 @@ class Distribution:
     ) -> None:
         self.feedforward = FeedForward(robot, board, friction)
         self.board = self.feedforward.board
-        self.limit = _limit(limit, self.board)
+        default = float(self.board.to_torque(DAC_LIMIT))
+        self.limit = np.full(3, default) if limit is None else per_motor("limit", limit, "N m")
         if failure is not None:
+            if not isinstance(failure, MotorFailure):
+                raise InputError(
+                    f"failure must be a controllers.MotorFailure, got {failure!r}",
+                    name="failure",
+                    value=failure,
+                )
             if not self.honours_failure:
                 raise InputError(
-                    f"strategy {self.name!r} does not model a failed motor; use qp, preload or minmax"
+                    f"strategy {self.name!r} does not model a failed motor; use qp, preload or minmax",
+                    name="failure",
+                    value=failure,
                 )
-            if failure.motor not in (0, 1, 2) or not math.isfinite(failure.time):
-                raise InputError(f"failure={failure!r}: motor must be 0, 1 or 2 and time finite [s]")
         self.failure = failure
-        W = np.eye(3) if weights is None else np.asarray(weights, dtype=float)
-        if W.shape == (3,):
-            W = np.diag(W)
-        if W.shape != (3, 3) or not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() <= 0:
-            raise InputError(f"weights={weights!r} must be 3 positive values or a 3x3 SPD matrix")
-        self.W = W
-        if not 0.0 <= singular_tol < 1.0:
-            raise InputError(f"singular_tol={singular_tol!r} must be a |n_j| threshold in [0, 1)")
-        self.singular_tol = float(singular_tol)
+        self.W = weight_matrix(weights)
+        self._W_rows = None if self.W is None else self.W.tolist()
+        self.singular_tol = in_range("singular_tol", singular_tol, 0.0, 1.0, "", meaning="a |n_j| threshold")
         # the hard bounds, built once (read-only: results share them)
+        self.free_box = Box.of(-self.limit, self.limit)
         lo, hi = -self.limit, self.limit.copy()
-        self._free_bounds = (_frozen(lo), _frozen(hi))
         if failure is not None:
             lo[failure.motor] = hi[failure.motor] = 0.0
-        self._failed_bounds = (_frozen(lo), _frozen(hi))
+        self.failed_box = Box.of(lo, hi)
 
     def __call__(
-        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike, t: float = 0.0
+        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike, t: float | None = None
     ) -> DistributionResult:
-        """Motor torques for the desired theta [rad], dtheta [rad/s], ddtheta [rad/s^2] (6,) at t [s]."""
-        return self.solve(self.feedforward(theta, dtheta, ddtheta), float(t))
+        """Motor torques for the desired theta [rad], dtheta [rad/s], ddtheta [rad/s^2] (6,) at t [s].
+
+        ``t`` decides a failed motor's state and the rate limit's step; without it the sample is
+        taken at t = 0 (a strategy with a rate limit requires it).
+        """
+        return self.solve(self.feedforward(theta, dtheta, ddtheta), self._time(t))
+
+    def _time(self, t: float | None) -> float:
+        return 0.0 if t is None else finite("t", t, "s")
 
     def solve(self, eq: FeedForwardEquation, t: float) -> DistributionResult:
-        """Motor torques for the equation of one sample (hot path: no validation)."""
+        """Motor torques for the equation of one sample at time t [s] (the control loop's call)."""
         raise NotImplementedError
 
     def reset(self) -> None:
-        """Forget the previous sample (warm start, rate limit) before a new run."""
+        """Forget the previous sample (rate limit, solver warm start) before a new run."""
 
-    def hard_bounds(self, t: float) -> tuple[np.ndarray, np.ndarray, int | None]:
-        """Motor limits, with a failed motor's torque pinned to 0 after its failure time (read-only)."""
+    def hard_bounds(self, t: float) -> tuple[Box, int | None]:
+        """The motor limits, with a failed motor's torque pinned to 0 after its failure time, and
+        that motor (None before its failure or without one)."""
         f = self.failure
         if f is not None and t >= f.time:
-            return (*self._failed_bounds, f.motor)
-        return (*self._free_bounds, None)
-
-    def fallback(
-        self, eq: FeedForwardEquation, lower: np.ndarray, upper: np.ndarray, status: str, t0: float
-    ) -> DistributionResult:
-        """The least-squares torque within the hard bounds, reported with ``status``."""
-        tau = least_squares_within(eq, lower, upper, self.W)
-        return self.result(eq, tau, lower, upper, status, t0)
+            return self.failed_box, f.motor
+        return self.free_box, None
 
     def result(
         self,
         eq: FeedForwardEquation,
-        tau: np.ndarray,
-        lower: np.ndarray,
-        upper: np.ndarray,
-        status: str,
+        s: float,
+        box: Box,
+        status: Status,
         t0: float,
+        preloaded: np.ndarray | None = None,
     ) -> DistributionResult:
-        x1, x2, x3 = tau.tolist()
-        n1, n2, n3 = eq.n.tolist()
-        return DistributionResult(
-            tau,
-            eq.residual(tau),
-            active_set(tau, lower, upper),
-            status,
-            time.perf_counter() - t0,
-            n1 * x1 + n2 * x2 + n3 * x3,
-            lower,
-            upper,
-        )
+        """The record of the torque tau_p + s n of the solution line, clipped to the box (rounding
+        only, s being in its range; :func:`controllers.solution_line.on_box`), timed since t0."""
+        tau = np.array(line.on_box(eq.tau_p.tolist(), eq.n.tolist(), box.lo, box.hi, s))
+        return DistributionResult(tau, status, time.perf_counter() - t0, box.lower, box.upper, eq, preloaded)
+
+    def torque_result(
+        self, eq: FeedForwardEquation, tau: npt.ArrayLike, box: Box, status: Status, t0: float
+    ) -> DistributionResult:
+        """The record of a torque tau (3,) [N m] that is not a point of the line (eq 32's, or a
+        fallback's), timed since t0."""
+        tau = np.array(tau, dtype=float)
+        return DistributionResult(tau, status, time.perf_counter() - t0, box.lower, box.upper, eq)
+
+    def fallback(self, eq: FeedForwardEquation, box: Box, status: Status, t0: float) -> DistributionResult:
+        """The torque within the box nearest to the solution line (its distance is the residual
+        [N m]; :func:`controllers.solution_line.nearest_on_box`), reported with ``status``."""
+        tau, _ = line.nearest_on_box(eq.tau_p.tolist(), eq.n.tolist(), box.lo, box.hi, self._W_rows)
+        return self.torque_result(eq, tau, box, status, t0)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(limit={self.limit.round(4).tolist()}, failure={self.failure})"
-
-
-STRATEGIES = ("paper", "pinv", "qp", "preload", "minmax")
-
-
-def make_distribution(
-    name: str, robot: Robot, board: Board | None = None, friction: Friction | None = None, **options: object
-) -> Distribution:
-    """A strategy by name (one of :data:`STRATEGIES`), options passed to its constructor."""
-    from controllers.explicit import MinMaxDistribution, PaperDistribution, PinvDistribution
-    from controllers.preload import PreloadDistribution
-    from controllers.qp import QPDistribution
-
-    classes = {
-        "paper": PaperDistribution,
-        "pinv": PinvDistribution,
-        "qp": QPDistribution,
-        "preload": PreloadDistribution,
-        "minmax": MinMaxDistribution,
-    }
-    if name not in classes:
-        raise InputError(f"unknown distribution strategy {name!r}; valid: {', '.join(STRATEGIES)}")
-    return classes[name](robot, board, friction, **options)

@@ -11,10 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from gpm import Robot
-from gpm.board import Friction, scaled_friction
-from gpm.errors import InputError
-from gpm.params import scaled
+from gpm import Friction, InputError, Robot, scaled, scaled_friction
 
 
 @dataclass(frozen=True)
@@ -40,8 +37,10 @@ class NominalModel:
     def __post_init__(self) -> None:
         for name in ("mass", "inertia", "com", "friction"):
             x = getattr(self, name)
-            if not (isinstance(x, int | float) and math.isfinite(x) and x > 0):
-                raise InputError(f"nominal {name}={x!r} must be a finite factor > 0")
+            if isinstance(x, bool) or not (isinstance(x, int | float) and math.isfinite(x) and x > 0):
+                raise InputError(
+                    f"nominal {name}={x!r} must be a finite factor > 0", name=name, value=x, expected="> 0"
+                )
 
     def robot(self, truth: Robot) -> Robot:
         """The nominal mechanism: the truth's geometry and modes, scaled link parameters."""

@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from gpm import Robot, Trajectory, check_workspace
-from gpm.errors import InputError
+from gpm import InputError, Robot, Trajectory, check_workspace
+from gpm.validation import in_range, positive
 
 
 class JointReference:
@@ -48,10 +48,8 @@ class JointReference:
         for name, x in (("p", p), ("dp", dp), ("ddp", ddp)):
             if x.shape != (t.size, 2):
                 raise InputError(f"trajectory.{name} must have shape ({t.size}, 2), got {x.shape}")
-        if not (math.isfinite(period) and period > 0):
-            raise InputError(f"period={period!r} s must be finite and > 0")
-        if not (math.isfinite(offset) and 0.0 <= offset <= period):
-            raise InputError(f"offset={offset!r} s must be within [0, period={period}]")
+        period = positive("period", period, "s")
+        offset = in_range("offset", offset, 0.0, period, "s", closed=(True, True))
         self.t0 = float(t[0])
         self.period = float(period)
         self.offset = float(offset)

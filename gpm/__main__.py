@@ -1,5 +1,5 @@
-"""``python -m gpm``: the command line."""
+"""``python -m gpm``: the command line (:mod:`gpm.app.cli`)."""
 
-from gpm.cli import main
+from gpm.app.cli import main
 
 raise SystemExit(main())

@@ -10,18 +10,10 @@ zero-order hold of the commands over each period. ``integrator``:
   update, the cost of semi-implicit Euler). First order, since the velocity-dependent forces
   (Coriolis, friction) are taken at the step's start v.
 
-  *Choice* (review of the identification bias): semi-implicit Euler (v' = v + h a(q, v),
-  q' = q + h v') made the sampled angles lead the zero-order-hold command by h / 2: from rest
-  under a constant torque its displacement over RK4's was 1.25, 1.125, 1.05 after 1, 2, 5
-  control periods (now 1 + 3e-7, 6e-7, 1.4e-6), and the paper-method k of ``gpm identify``
-  came out -0.85 % (circle) and -1.01 % (excitation) off (now -0.34 % and -0.49 %; "rk4" about
-  +0.2 % and +0.05 %; the rest of the gap is the first-order velocity error, -0.06 % on the
-  circle at dt = 0.25 ms). The plain trapezoid with a(q, v) (explicit Euler in v) was tried and
-  refused: same k errors and |H| 50x smaller, but not symplectic: its free-motion energy grew
-  steadily, +5.6 % and +8.0 % over 2 s at 0.6 m/s and 0.5 ms. Drift-kick-drift keeps semi-
-  implicit Euler's energy behaviour (relative error within 1.6e-3 and 2.2e-3 over those 2 s,
-  2.4e-3 before, O(h)) and cuts the error against the closed-form integration 6x (6.3e-5 rad
-  over 1 s of open-loop torques).
+  *Choice*: semi-implicit Euler (v' = v + h a(q, v), q' = q + h v') would sample the angles
+  h / 2 ahead of the zero-order-hold command (a bias of the identification of k), and the plain
+  trapezoid with a(q, v) is not symplectic (its free-motion energy grows); drift-kick-drift
+  keeps semi-implicit Euler's bounded O(h) energy error without the lead.
 - "rk4": classical Runge-Kutta (4 solves per step), for reference accuracy and energy.
 
 Drift control: Baumgarte stabilization (Baumgarte 1972) on the two loop closures, in the
@@ -34,21 +26,20 @@ trace 2 - alpha - beta, determinant 1 - beta. Both vanish, and the matrix is nil
 closure error is gone after two steps: deadbeat), for alpha = beta = 1: default gains
 Kp = 1/h^2, Kd = 1/h, as for semi-implicit Euler (whose matrix [[1 - alpha, 1 - beta],
 [-alpha, 1 - beta]] has the same deadbeat point); for the plain trapezoid it would have been
-alpha = 1, beta = 3/2. The error then stays at one step's local error, O(h^2 |dA v|):
-measured at 0.5 ms under the paper's PD, |H| <= 7e-8 m on the 0.2 m/s presets and 4.4e-7 m on
-the 0.5 m/s ones (5.6e-8 and 3.5e-7 m with semi-implicit Euler), against 2e-4 to 9e-4 m
-without drift control; with "rk4" (gentler default gains) |H| stays below 1e-10 m.
+alpha = 1, beta = 3/2. The error then stays at one step's local error, O(h^2 |dA v|) (the
+tests bound it along the presets); "rk4" uses gentler gains (:attr:`gpm.PlantParams.baumgarte_gains`).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from scipy.linalg.blas import daxpy
 
 from gpm.errors import ParameterError
+from gpm.friction import friction
 from gpm.plant import PlantParams
 
 if TYPE_CHECKING:
@@ -67,8 +58,7 @@ def friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> f
     Kq = robot.T @ K @ robot.T.T
     slopes = plant.friction_slopes()
     s = np.zeros(6)
-    ia, ib = robot.ia, robot.ib
-    s[ia], s[ib] = slopes[:3], slopes[3:]
+    s[robot.ia], s[robot.ib] = slopes[:3], slopes[3:]
     r = np.sqrt(s)
     return plant.dt * float(np.max(np.linalg.eigvalsh(r[:, None] * Kq * r[None, :])))
 
@@ -86,8 +76,20 @@ def check_friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray
         raise ParameterError(
             f"friction too stiff for the explicit plant step: dt * lambda_max = {stiffness:.3g} >= 1 "
             f"(dt={plant.dt} s, steepest slope {slopes.max():.4g} N m s/rad); raise "
-            f"coulomb_velocity={plant.coulomb_velocity} rad/s or lower dt"
+            f"coulomb_velocity={plant.coulomb_velocity} rad/s or lower dt",
+            name="coulomb_velocity",
+            value=plant.coulomb_velocity,
+            expected=f"dt lambda_max < 1 (now {stiffness:.3g})",
         )
+
+
+class JointFriction(NamedTuple):
+    """The SI parameters of eq 23 for one joint (:func:`gpm.friction.friction`'s arguments)."""
+
+    index: int  # position in Pinocchio's v
+    d: float  # offset [N m]
+    fs: float  # Coulomb [N m]
+    fv: float  # viscous [N m s/rad]
 
 
 class Integrator:
@@ -114,60 +116,67 @@ class Integrator:
         # a torque tau_a on ta_i (tb_i free) is tau_q[ia[i]] = tau_a, tau_q[ib[i]] = 0 (tau = T^T tau_q)
         self.ia, self.ib = robot.ia, robot.ib
         self.plant = plant
-        b = plant.board
-        f = plant.friction
-        self.d = b.to_torque(f.d).tolist()  # [N m]
-        self.fs = b.to_torque(f.fs).tolist()  # [N m]
-        self.fv = b.to_torque(f.fv).tolist()  # [N m s/rad]
-        self.cp = list(plant.passive_viscous)
-        vc = plant.coulomb_velocity
+        self.active = tuple(
+            JointFriction(i, *law) for i, law in zip(self.ia, plant.friction.in_si(plant.board), strict=True)
+        )
+        # the elbows' viscous friction acts on their relative rate, q's own coordinate (gpm.robot)
+        self.passive = tuple(
+            JointFriction(j, 0.0, 0.0, c)
+            for j, c in zip(self.ib, plant.passive_viscous, strict=True)
+            if c > 0.0
+        )
+        self.band = plant.coulomb_velocity
+        self.drifts = (plant.dt,) * (plant.substeps - 1) + (0.5 * plant.dt,)
         self.advance = self._advance_euler if plant.integrator == "euler" else self._advance_rk4
-        self._hot = (  # everything the Euler loop reads, bound once
-            pin.constraintDynamics, self.model, self.data, self.cmodels, self.cdatas, self.prox,
-            plant.dt, (plant.dt,) * (plant.substeps - 1) + (0.5 * plant.dt,), vc, 1.0 / vc, self.model.nv,
-            *self.ia, *self.ib,
-            *self.d, *self.fs, *self.fv, *self.cp, max(self.cp) > 0,
-        )  # fmt: skip
+
+    def friction_torques(self, v: list[float], tau: np.ndarray) -> tuple[float, float, float]:
+        """Write -f of eq 23 (regularized) of every joint at velocities v (Pinocchio's, a list)
+        into tau [N m]; returns the active joints' f [N m]."""
+        band = self.band
+        f = []
+        for i, d, fs, fv in self.active:
+            x = friction(v[i], d, fs, fv, band)
+            tau[i] = -x
+            f.append(x)
+        for j, d, fs, fv in self.passive:
+            tau[j] = -friction(v[j], d, fs, fv, band)
+        return f[0], f[1], f[2]
 
     def accel(self, q: np.ndarray, v: np.ndarray, tm: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """a (6,) [rad/s^2] under motor torques tm (3,) [N m] and friction at v (generic path)."""
-        plant = self.plant
-        va = v[self.ia]
-        tau[self.ia] = tm - plant.friction_torque(va)
-        tau[self.ib] = -np.asarray(self.cp) * v[self.ib]
+        """a (6,) [rad/s^2] under motor torques tm (3,) [N m] and friction at v (RK4's path)."""
+        tau[:] = 0.0
+        self.friction_torques(v.tolist(), tau)
+        tau[self.ia] += tm
         return pin.constraintDynamics(self.model, self.data, q, v, tau, self.cmodels, self.cdatas, self.prox)
 
     def _advance_euler(self, q: np.ndarray, v: np.ndarray, tm: tuple, tau: np.ndarray) -> tuple:
         """One control period of "euler" (drift-kick-drift): q += dt v / 2; v += dt a(q, v);
         q += dt v / 2, the half drifts between two kicks merged into one.
 
-        Friction (eq 23, regularized) is evaluated on scalars at every step. Returns (q, v, the
-        friction [N m] at the start of the period). Hot loop: the updates are BLAS daxpy calls
-        (y += c x, in place on contiguous arrays: about 0.15 us each against 0.35 us per ufunc;
-        positional arguments, daxpy(x, y, n, c): keywords cost 0.07 us more).
+        Friction (eq 23 regularized, :func:`gpm.friction.friction`) is evaluated at every step.
+        Returns (q, v, the friction [N m] at the start of the period). The updates are BLAS daxpy
+        calls (y += c x, in place on contiguous arrays), one ``constraintDynamics`` per step.
         """
-        (cd, model, data, cms, cds, prox, dt, drifts, vc, ivc, nv, i0, i1, i2, j0, j1, j2, d0, d1, d2,
-         s0, s1, s2, w0, w1, w2, c0, c1, c2, damped) = self._hot  # fmt: skip
-        b0, b1, b2 = tm[0] - d0, tm[1] - d1, tm[2] - d2
+        solve, model, data, cms, cds, prox = (
+            pin.constraintDynamics, self.model, self.data, self.cmodels, self.cdatas, self.prox,
+        )  # fmt: skip
+        (i0, d0, s0, w0), (i1, d1, s1, w1), (i2, d2, s2, w2) = self.active
+        t0, t1, t2 = tm
+        band, passive = self.band, self.passive
+        nv, dt = model.nv, self.plant.dt
         first = None
         q = daxpy(v, q, nv, 0.5 * dt)  # drift to the first midpoint
-        for drift in drifts:  # dt, ..., dt, dt / 2: two half drifts merged between kicks
+        for drift in self.drifts:  # dt, ..., dt, dt / 2: two half drifts merged between kicks
             vl = v.tolist()
-            x0, x1, x2 = vl[i0], vl[i1], vl[i2]
-            # eq 23 / k with sign() regularized to clip(x / v_c, -1, 1)
-            f0 = s0 * (x0 * ivc if -vc < x0 < vc else (1.0 if x0 > 0.0 else -1.0)) + w0 * x0
-            f1 = s1 * (x1 * ivc if -vc < x1 < vc else (1.0 if x1 > 0.0 else -1.0)) + w1 * x1
-            f2 = s2 * (x2 * ivc if -vc < x2 < vc else (1.0 if x2 > 0.0 else -1.0)) + w2 * x2
-            tau[i0] = b0 - f0
-            tau[i1] = b1 - f1
-            tau[i2] = b2 - f2
-            if damped:
-                tau[j0] = -c0 * vl[j0]
-                tau[j1] = -c1 * vl[j1]
-                tau[j2] = -c2 * vl[j2]
+            f0 = friction(vl[i0], d0, s0, w0, band)
+            f1 = friction(vl[i1], d1, s1, w1, band)
+            f2 = friction(vl[i2], d2, s2, w2, band)
+            tau[i0], tau[i1], tau[i2] = t0 - f0, t1 - f1, t2 - f2
+            for j, d, fs, fv in passive:
+                tau[j] = -friction(vl[j], d, fs, fv, band)
             if first is None:
-                first = (d0 + f0, d1 + f1, d2 + f2)
-            v = daxpy(cd(model, data, q, v, tau, cms, cds, prox), v, nv, dt)  # kick at the midpoint
+                first = (f0, f1, f2)
+            v = daxpy(solve(model, data, q, v, tau, cms, cds, prox), v, nv, dt)  # kick at the midpoint
             q = daxpy(v, q, nv, drift)
         return q, v, first
 
@@ -176,7 +185,7 @@ class Integrator:
         [N m] at the start of the period)."""
         dt = self.plant.dt
         tm = np.asarray(tm)
-        first = self.plant.friction_torque(v[self.ia])
+        first = self.friction_torques(v.tolist(), tau)
         for _ in range(self.plant.substeps):
             a1 = self.accel(q, v, tm, tau)
             v2 = v + 0.5 * dt * a1

@@ -5,7 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from gpm.errors import ParameterError
+from gpm.validation import as_array, finite, positive
 
 
 @dataclass(frozen=True)
@@ -23,14 +26,10 @@ class LinkParams:
     inertia: float
 
     def __post_init__(self) -> None:
-        for name in ("mass", "com", "inertia"):
-            value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ParameterError(f"link {name}={value!r} must be finite")
-        if self.mass <= 0.0:
-            raise ParameterError(f"link mass={self.mass!r} kg must be > 0")
-        if self.inertia <= 0.0:
-            raise ParameterError(f"link inertia={self.inertia!r} kg m^2 must be > 0")
+        object.__setattr__(self, "mass", positive("link mass", self.mass, "kg", error=ParameterError))
+        object.__setattr__(self, "com", finite("link com", self.com, "m", error=ParameterError))
+        inertia = positive("link inertia", self.inertia, "kg m^2", error=ParameterError)
+        object.__setattr__(self, "inertia", inertia)
 
 
 # Table 1 of the paper.
@@ -63,17 +62,53 @@ class RobotParams:
     links_b: tuple[LinkParams, ...] = field(default=TABLE1_LB)
 
     def __post_init__(self) -> None:
-        if len(self.base) != 3 or any(len(b) != 2 for b in self.base):
-            raise ParameterError(f"base={self.base!r} must hold three (x, y) points [m]")
-        if any(not math.isfinite(c) for b in self.base for c in b):
-            raise ParameterError(f"base={self.base!r} must be finite")
-        if not (math.isfinite(self.length) and self.length > 0.0):
-            raise ParameterError(f"length={self.length!r} m must be finite and > 0")
-        if len(self.links_a) != 3 or len(self.links_b) != 3:
-            raise ParameterError("links_a and links_b must each hold three LinkParams")
-        object.__setattr__(self, "base", tuple((float(x), float(y)) for x, y in self.base))
-        object.__setattr__(self, "links_a", tuple(self.links_a))
-        object.__setattr__(self, "links_b", tuple(self.links_b))
+        try:
+            base = as_array(self.base, (3, 2), "base", ParameterError)
+        except ParameterError as exc:
+            finite = exc.expected == "finite"  # type: ignore[attr-defined]
+            raise ParameterError(
+                f"base={self.base!r} must {'be finite' if finite else 'hold three (x, y) points [m]'}",
+                name="base",
+                value=self.base,
+                expected="three finite (x, y) points [m]",
+            ) from exc
+        object.__setattr__(self, "base", tuple((float(x), float(y)) for x, y in base))
+        length = positive("length", self.length, "m", error=ParameterError)
+        object.__setattr__(self, "length", length)
+        for name in ("links_a", "links_b"):
+            links = getattr(self, name)
+            if (
+                not isinstance(links, tuple | list)
+                or len(links) != 3
+                or not all(isinstance(x, LinkParams) for x in links)
+            ):
+                raise ParameterError(
+                    f"links_a and links_b must each hold three LinkParams, got {name}={links!r}",
+                    name=name,
+                    value=links,
+                    expected="three LinkParams",
+                )
+            object.__setattr__(self, name, tuple(links))
+        for i in range(3):
+            for j in range(i + 1, 3):
+                gap = math.dist(self.base[i], self.base[j])
+                if gap < 1e-9 * length:
+                    raise ParameterError(
+                        f"base joints A{i + 1}={self.base[i]} and A{j + 1}={self.base[j]} m coincide: "
+                        f"the chains would be one",
+                        name="base",
+                        value=self.base,
+                        expected="three distinct points",
+                    )
+        constants = np.array(self.chain_constants())
+        if not (np.all(np.isfinite(constants)) and math.isfinite(length * length)):
+            raise ParameterError(
+                f"length={length!r} m with these links overflows the dynamics (alpha, beta, gamma of "
+                f"eqs 9 and 14 = {constants.tolist()})",
+                name="length",
+                value=length,
+                expected="a length whose squared value times the masses is finite",
+            )
 
     @property
     def reach(self) -> float:

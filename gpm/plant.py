@@ -1,60 +1,46 @@
-"""The simulated GPM2002, the "true" plant that the controllers never see: its parameters.
-
-The integrator that advances it is :class:`gpm.integrator.Integrator`, driven by
-:mod:`gpm.simulation`.
+"""The parameters of the simulated GPM2002, the "true" plant that the controllers never see.
 
 The mechanism itself (geometry, Table 1 inertias) is the :class:`gpm.Robot` given to
-:func:`gpm.simulation.simulate`; the parameters hold everything else between the board's
-commands and the encoders' readings:
+:func:`gpm.simulation.simulate`; :class:`PlantParams` holds everything else between the board's
+commands and the encoders' readings. The laws are written once elsewhere and called here:
 
-- **Motors**: the torque of motor i is tau_i = clip(u_i, -u_max, u_max) / k [N m], u_i the
-  command [counts], k of the :class:`~gpm.board.Board` (eq 24). *Assumption*: the board's output
-  is a 16-bit signed DAC, u_max = 32767 counts, i.e. 22.1 N m with Table 2's k; the paper gives no
-  limit. Amplifier and current dynamics are neglected (torque source).
-- **Friction** on the active joints, eq 23 with the true :class:`~gpm.board.Friction` (Table 2 by
-  default), converted to SI by the board: f_i = (d_i + fs_i sat(dta_i / v_c) + fv_i dta_i) / k
-  [N m], dta_i [rad/s] (board docstring). *Choice*: sign() is regularized to the linear band
-  sat(x) = clip(x, -1, 1) of half-width v_c = ``coulomb_velocity``, exact Coulomb outside it; the
-  explicit integrator then needs dt (fs/k/v_c) lambda_max < 1 (checked by ``simulate``).
-  Consequence: a joint "stuck" by static friction creeps at |v| <= v_c instead of stopping.
-  The zero drift d_i is a constant offset of the board: it does work, it is not dissipation.
-  The passive joints are frictionless (SPEC.md section 4) unless ``passive_viscous`` is set: a
-  viscous torque -c_i (dtb_i - dta_i) on the elbow's relative rate, with its reaction on La_i.
-- **Encoders**: absolute, on the active joints only. *Assumption*: 2**17 counts/rev; reading =
-  round((ta + n) / r) r with r = 2 pi / counts (mid-tread quantizer, error within r / 2 =
-  2.4e-5 rad) and n an optional white noise of ``encoder_noise`` rad rms (0 by default; drawn
-  from ``simulate``'s seed). ``encoder_counts=None`` reads the exact angles (plus n).
+- **Motors**: tau_i = saturate(u_i, u_max) / k [N m] (:func:`gpm.devices.saturate`, eq 24),
+  u_max = ``command_limit`` (16-bit DAC by default, 22.1 N m with Table 2's k).
+- **Friction** on the active joints: eq 23 (:func:`gpm.friction.friction`) with the true
+  :class:`~gpm.friction.Friction` (Table 2 by default) converted to SI by the board. *Choice*:
+  sign() is regularized to the linear band clip(v / v_c, -1, 1) of half-width v_c =
+  ``coulomb_velocity``, exact Coulomb outside it; the explicit integrator then needs
+  dt (fs/k/v_c) lambda_max < 1 (checked by ``simulate``). Consequence: a joint "stuck" by static
+  friction creeps at |v| <= v_c instead of stopping. The zero drift d_i is a constant offset of
+  the board: it does work, it is not dissipation. The passive joints are frictionless (SPEC.md
+  section 4) unless ``passive_viscous`` is set: a viscous torque -c_i (dtb_i - dta_i) on the
+  elbow's relative rate, with its reaction on La_i.
+- **Encoders**: reading = quantize(ta + n, r) (:func:`gpm.devices.quantize`), r = 2 pi / counts,
+  n an optional white noise of ``encoder_noise`` rad rms (0 by default; drawn from
+  ``simulate``'s seed). ``encoder_counts=None`` reads the exact angles (plus n).
 - **Integration** and **drift control**: :mod:`gpm.integrator`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from gpm._validate import number, positive
-from gpm.board import TABLE2, Board, Friction
+from gpm import devices
+from gpm.devices import DAC_LIMIT, ENCODER_COUNTS
 from gpm.errors import ParameterError
-
-DAC_LIMIT = 32767.0
-"""Assumed command limit [counts]: a 16-bit signed DAC (the paper does not state one)."""
-
-ENCODER_COUNTS = 2**17
-"""Assumed absolute-encoder resolution [counts/rev] (17 bit; the paper does not state one)."""
+from gpm.friction import TABLE2, Friction
+from gpm.units import Board
+from gpm.validation import as_array, choice, number, positive
 
 INTEGRATORS = ("euler", "rk4")
 
 
-def _number(name: str, value: object, unit: str) -> float:
-    return number(f"plant {name}", value, unit, ParameterError)
-
-
-def _positive(name: str, value: object, unit: str, allow_zero: bool = False) -> None:
-    positive(f"plant {name}", value, unit, allow_zero=allow_zero, error=ParameterError)
+def _positive(name: str, value: object, unit: str, allow_zero: bool = False) -> float:
+    return positive(f"plant {name}", value, unit, allow_zero=allow_zero, error=ParameterError)
 
 
 @dataclass(frozen=True)
@@ -62,7 +48,7 @@ class PlantParams:
     """Motors, friction, encoders and integration of the simulated robot (module docstring).
 
     Attributes:
-        board: True board (k [counts/(N m)] and control period [s]).
+        board: True board (k [counts/(N m)] and control period [s], :class:`gpm.Board`).
         friction: True active-joint friction, eq 23, board units (Table 2 by default).
         passive_viscous: Viscous friction of the elbows [N m s/rad] (3,), on dtb_i - dta_i.
         command_limit: Saturation of the commands [counts] (assumed 16-bit DAC), inf for none.
@@ -89,50 +75,74 @@ class PlantParams:
 
     def __post_init__(self) -> None:
         if not isinstance(self.board, Board):
-            raise ParameterError(f"plant board must be a gpm.board.Board, got {type(self.board).__name__}")
+            raise ParameterError(
+                f"plant board must be a gpm.Board, got {type(self.board).__name__}",
+                name="board",
+                value=self.board,
+            )
         if not isinstance(self.friction, Friction):
             raise ParameterError(
-                f"plant friction must be a gpm.board.Friction, got {type(self.friction).__name__}"
+                f"plant friction must be a gpm.Friction, got {type(self.friction).__name__}",
+                name="friction",
+                value=self.friction,
             )
         try:
-            c = np.asarray(self.passive_viscous, dtype=float)
-        except (TypeError, ValueError):
-            c = np.full(1, np.nan)
-        if c.shape != (3,) or not np.all(np.isfinite(c)) or np.any(c < 0):
+            c = as_array(self.passive_viscous, (3,), "plant passive_viscous", ParameterError)
+        except ParameterError:
+            c = np.full(3, np.nan)
+        if not np.all(c >= 0):
             raise ParameterError(
-                f"plant passive_viscous={self.passive_viscous!r} must be 3 finite values >= 0"
+                f"plant passive_viscous={self.passive_viscous!r} must be 3 finite values >= 0 [N m s/rad]",
+                name="passive_viscous",
+                value=self.passive_viscous,
+                expected="3 finite values >= 0",
             )
         object.__setattr__(self, "passive_viscous", tuple(float(x) for x in c))
-        if not (_number("command_limit", self.command_limit, "counts") > 0.0):  # inf: no saturation
-            raise ParameterError(f"plant command_limit={self.command_limit!r} counts must be > 0 (inf: none)")
-        object.__setattr__(self, "command_limit", float(self.command_limit))
+        limit = number("plant command_limit", self.command_limit, "counts", ParameterError)
+        if not limit > 0.0:  # inf: no saturation
+            raise ParameterError(
+                f"plant command_limit={self.command_limit!r} counts must be > 0 (inf: none)",
+                name="command_limit",
+                value=self.command_limit,
+                expected="> 0",
+            )
+        object.__setattr__(self, "command_limit", limit)
         n = self.encoder_counts
-        if n is not None:
-            if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 1:
-                raise ParameterError(
-                    f"plant encoder_counts={self.encoder_counts!r} must be a positive integer "
-                    f"[counts/rev] or None"
-                )
-        _positive("encoder_noise", self.encoder_noise, "rad", allow_zero=True)
-        _positive("coulomb_velocity", self.coulomb_velocity, "rad/s")
-        _positive("dt", self.dt, "s")
-        for name in ("encoder_noise", "coulomb_velocity", "dt"):
-            object.__setattr__(self, name, float(getattr(self, name)))
+        if n is not None and (isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1):
+            raise ParameterError(
+                f"plant encoder_counts={n!r} must be a positive integer [counts/rev] or None",
+                name="encoder_counts",
+                value=n,
+                expected="a positive integer or None",
+            )
+        for name, unit, zero in (
+            ("encoder_noise", "rad", True),
+            ("coulomb_velocity", "rad/s", False),
+            ("dt", "s", False),
+        ):
+            object.__setattr__(self, name, _positive(name, getattr(self, name), unit, zero))
         ratio = self.board.period / self.dt
         if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise ParameterError(
                 f"plant dt={self.dt!r} s must divide the control period {self.board.period!r} s "
-                f"into an integer number of steps (ratio {ratio:.9g})"
+                f"into an integer number of steps (ratio {ratio:.9g})",
+                name="dt",
+                value=self.dt,
+                expected=f"{self.board.period} s / an integer",
             )
-        if self.integrator not in INTEGRATORS:
-            raise ParameterError(f"plant integrator={self.integrator!r} must be one of {INTEGRATORS}")
+        choice("plant integrator", self.integrator, INTEGRATORS, ParameterError)
         if self.baumgarte is not None:
             try:
-                g = np.asarray(self.baumgarte, dtype=float)
-            except (TypeError, ValueError):
+                g = as_array(self.baumgarte, (2,), "plant baumgarte", ParameterError)
+            except ParameterError:
                 g = np.full(1, np.nan)
-            if g.shape != (2,) or not np.all(np.isfinite(g)) or np.any(g < 0):
-                raise ParameterError(f"plant baumgarte={self.baumgarte!r} must be (Kp, Kd), finite and >= 0")
+            if g.shape != (2,) or not np.all(g >= 0):
+                raise ParameterError(
+                    f"plant baumgarte={self.baumgarte!r} must be (Kp, Kd), finite and >= 0 [1/s^2, 1/s]",
+                    name="baumgarte",
+                    value=self.baumgarte,
+                    expected="(Kp, Kd) >= 0",
+                )
             object.__setattr__(self, "baumgarte", (float(g[0]), float(g[1])))
 
     # ------------------------------------------------------------------ derived values
@@ -153,8 +163,8 @@ class PlantParams:
 
     @property
     def encoder_resolution(self) -> float:
-        """One encoder count [rad], 0 without quantization."""
-        return 0.0 if self.encoder_counts is None else 2.0 * math.pi / self.encoder_counts
+        """One encoder count [rad], 0 without quantization (:func:`gpm.devices.resolution`)."""
+        return devices.resolution(self.encoder_counts)
 
     @property
     def baumgarte_gains(self) -> tuple[float, float]:
@@ -171,19 +181,15 @@ class PlantParams:
 
     # ------------------------------------------------------------------ the models
     def motor_torque(self, command: npt.ArrayLike) -> np.ndarray:
-        """Motor torques [N m] of commands [counts]: clip(u, -u_max, u_max) / k."""
+        """Motor torques [N m] of commands [counts]: saturate(u, u_max) / k (:mod:`gpm.devices`)."""
         u = np.asarray(command, dtype=float)
-        return self.board.to_torque(np.clip(u, -self.command_limit, self.command_limit))
+        out = np.array([devices.saturate(x, self.command_limit) for x in u.ravel().tolist()])
+        return self.board.to_torque(out.reshape(u.shape))
 
     def friction_torque(self, dtheta_a: npt.ArrayLike) -> np.ndarray:
-        """Active-joint friction [N m] at dtheta_a (3,) or (N, 3) [rad/s], eq 23 regularized.
-
-        f = (d + fs clip(dta / v_c, -1, 1) + fv dta) / k.
-        """
-        f = self.friction
-        v = np.asarray(dtheta_a, dtype=float)
-        sat = np.clip(v / self.coulomb_velocity, -1.0, 1.0)
-        return self.board.to_torque(np.asarray(f.d) + np.asarray(f.fs) * sat + np.asarray(f.fv) * v)
+        """Active-joint friction [N m] at dtheta_a (3,) or (N, 3) [rad/s]: eq 23 regularized with
+        the band ``coulomb_velocity`` (:func:`gpm.friction.friction`), divided by k."""
+        return self.friction.torque(dtheta_a, self.board, band=self.coulomb_velocity)
 
     def friction_slopes(self) -> np.ndarray:
         """d f / d velocity (6,) [N m s/rad]: (fs_i / v_c + fv_i) / k on the active joints, then
@@ -193,7 +199,7 @@ class PlantParams:
         return np.concatenate([active, np.asarray(self.passive_viscous)])
 
     def quantize(self, theta_a: npt.ArrayLike) -> np.ndarray:
-        """Encoder reading [rad] of exact angles [rad]: round(ta / r) r (no noise)."""
+        """Encoder reading [rad] of exact angles [rad] (:func:`gpm.devices.quantize`, no noise)."""
         th = np.asarray(theta_a, dtype=float)
         r = self.encoder_resolution
-        return th.copy() if r == 0.0 else np.rint(th / r) * r
+        return np.array([devices.quantize(x, r) for x in th.ravel().tolist()]).reshape(th.shape)

@@ -19,13 +19,19 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from gpm import kinematics as kin
-from gpm._validate import as_array, as_points
 from gpm.errors import InputError, SingularityError
+from gpm.forward_kinematics import ForwardKinematics, forward_kinematics
 from gpm.params import GPM2002, RobotParams
-from gpm.urdf import default_urdf_path, write_urdf
+from gpm.singularity import Singularity, singularity
+from gpm.urdf import urdf_path, write_urdf
+from gpm.validation import as_array, as_points, in_range
 
 CONSTRAINT_ROWS = np.array([0, 1, 3, 4])
 """Rows x, y of the two 3-D point constraints, in the order of H in eq 18."""
+
+CLOSURE_TOL = 1e-5
+"""Largest loop-closure residual |H| [m] (eq 18) of a pose given to the dynamics: the plant drifts
+by at most ~1e-6 m, measured angles close to ~1e-7 m; a larger |H| is not a pose of the mechanism."""
 
 
 def _as_modes(modes: npt.ArrayLike) -> np.ndarray:
@@ -35,7 +41,12 @@ def _as_modes(modes: npt.ArrayLike) -> np.ndarray:
     except (TypeError, ValueError):
         m = np.empty(0)
     if m.shape != (3,) or not np.all(np.isin(m, (-1.0, 1.0))):
-        raise InputError(f"modes must be three values in {{+1, -1}}, got {modes!r}")
+        raise InputError(
+            f"modes must be three values in {{+1, -1}}, got {modes!r}",
+            name="modes",
+            value=modes,
+            expected="(3,) of +-1",
+        )
     return m
 
 
@@ -64,13 +75,16 @@ class Robot:
     ) -> None:
         self.params = GPM2002 if params is None else params
         if not isinstance(self.params, RobotParams):
-            raise InputError(f"params must be a gpm.RobotParams, got {type(params).__name__}")
+            raise InputError(
+                f"params must be a gpm.RobotParams, got {type(params).__name__}",
+                name="params",
+                value=params,
+                expected="gpm.RobotParams",
+            )
         self.modes = _as_modes(modes)
-        if not 0.0 <= float(singular_tol) < 1.0:
-            raise InputError(f"singular_tol={singular_tol!r} must be a |sin| threshold in [0, 1)")
-        self.singular_tol = float(singular_tol)
-        if self.params == GPM2002 and default_urdf_path().is_file():
-            self.model = pin.buildModelFromUrdf(str(default_urdf_path()))
+        self.singular_tol = in_range("singular_tol", singular_tol, 0.0, 1.0, "", meaning="a |sin| threshold")
+        if self.params == GPM2002:
+            self.model = pin.buildModelFromUrdf(str(urdf_path()))
         else:
             self.model = pin.buildModelFromXML(write_urdf(self.params))
         self.data = self.model.createData()
@@ -105,21 +119,27 @@ class Robot:
         self.prox_settings = pin.ProximalSettings(1e-12, 1e-12, 20)
 
     # ---------------------------------------------------------------- coordinates
+    @staticmethod
+    def _rows(x: npt.ArrayLike, name: str) -> np.ndarray:
+        """x (6,) or (N, 6) as a finite float array of the same shape."""
+        arr, batched = as_points(x, 6, name)
+        return arr if batched else arr[0]
+
     def to_q(self, theta: npt.ArrayLike) -> np.ndarray:
-        """Pinocchio configuration q = T theta (also v from dtheta, a from ddtheta)."""
-        return self.T @ as_array(theta, (6,), "theta")
+        """Pinocchio coordinates q = T theta of (6,) or (N, 6) angles; also v from dtheta, a from ddtheta."""
+        return np.ascontiguousarray(self._rows(theta, "theta") @ self.T.T)
 
     def from_q(self, q: npt.ArrayLike) -> np.ndarray:
-        """Paper angles theta = T^-1 q (also dtheta from v, ddtheta from a)."""
-        return self.T_inv @ as_array(q, (6,), "q")
+        """Paper angles theta = T^-1 q of (6,) or (N, 6); also dtheta from v, ddtheta from a."""
+        return self._rows(q, "q") @ self.T_inv.T
 
     def tau_from_pin(self, tau_q: npt.ArrayLike) -> np.ndarray:
-        """Generalized forces in paper coordinates, tau = T^T tau_q [N m]."""
-        return self.T.T @ as_array(tau_q, (6,), "tau_q")
+        """Generalized forces in paper coordinates, tau = T^T tau_q [N m], (6,) or (N, 6)."""
+        return self._rows(tau_q, "tau_q") @ self.T
 
     def tau_to_pin(self, tau: npt.ArrayLike) -> np.ndarray:
-        """Generalized forces in Pinocchio coordinates, tau_q = T^-T tau [N m]."""
-        return self.T_inv.T @ as_array(tau, (6,), "tau")
+        """Generalized forces in Pinocchio coordinates, tau_q = T^-T tau [N m], (6,) or (N, 6)."""
+        return self._rows(tau, "tau") @ self.T_inv
 
     # ---------------------------------------------------------------- kinematics
     def inverse_kinematics(self, p: npt.ArrayLike, modes: npt.ArrayLike | None = None) -> np.ndarray:
@@ -140,7 +160,7 @@ class Robot:
         theta = kin.inverse_kinematics(self.params, pts, m)
         return theta if batched else theta[0]
 
-    def forward_kinematics(self, theta_a: npt.ArrayLike) -> kin.ForwardKinematics:
+    def forward_kinematics(self, theta_a: npt.ArrayLike) -> ForwardKinematics:
         """End-effector and passive angles from the three active angles [rad].
 
         Args:
@@ -150,15 +170,12 @@ class Robot:
             The record, with fields (2,), (6,), float, tuple for one sample, or (N, 2), (N, 6),
             (N,), (N, 2) for a batch.
         """
-        if np.ndim(theta_a) == 2:
-            ta, _ = as_points(theta_a, 3, "theta_a")
-        else:
-            ta = as_array(theta_a, (3,), "theta_a")
-        return kin.forward_kinematics(self.params, ta, self.modes)
+        ta, batched = as_points(theta_a, 3, "theta_a")
+        return forward_kinematics(self.params, ta if batched else ta[0], self.modes)
 
     def end_effector(self, theta: npt.ArrayLike) -> np.ndarray:
         """Tip of chain 1, O (2,) [m], computed by Pinocchio's frame kinematics."""
-        pin.framesForwardKinematics(self.model, self.data, self.to_q(theta))
+        pin.framesForwardKinematics(self.model, self.data, self._q(theta, "theta"))
         return self.data.oMf[self.tip_frames[0]].translation[:2].copy()
 
     def velocity_map(self, theta: npt.ArrayLike) -> np.ndarray:
@@ -181,21 +198,39 @@ class Robot:
             raise InputError(f"p, dp, ddp must have equal shapes, got {pts.shape}, {vel.shape}, {acc.shape}")
         return kin.joint_trajectory(self.params, pts, vel, acc, self.modes, self.singular_tol)
 
-    def singularity(self, theta: npt.ArrayLike) -> kin.Singularity:
+    def singularity(self, theta: npt.ArrayLike) -> Singularity:
         """Conditioning of the active-joint Jacobian and of each two-chain sub-mechanism."""
-        return kin.singularity(self.params, as_array(theta, (6,), "theta"))
+        return singularity(self.params, as_array(theta, (6,), "theta"))
 
     # ---------------------------------------------------------------- dynamics
+    def _q(self, x: npt.ArrayLike, name: str) -> np.ndarray:
+        """One sample (6,) in Pinocchio coordinates, T x (angles, rates or accelerations)."""
+        return self.T @ as_array(x, (6,), name)
+
+    @staticmethod
+    def _finite(out: np.ndarray, what: str, **inputs: np.ndarray) -> np.ndarray:
+        """``out``, or :class:`InputError` when the inputs overflowed it (not finite)."""
+        if np.all(np.isfinite(out)):
+            return out
+        sizes = ", ".join(f"max |{k}| = {np.max(np.abs(v)):.3g}" for k, v in inputs.items())
+        raise InputError(
+            f"{what} is not finite for {sizes}: the inputs are beyond double precision for this model",
+            name=what,
+            value=inputs,
+            expected="inputs whose products stay finite",
+        )
+
     def mass_matrix(self, theta: npt.ArrayLike) -> np.ndarray:
         """M(theta) (6x6, eq 16) [kg m^2], from Pinocchio's CRBA."""
-        Mq = pin.crba(self.model, self.data, self.to_q(theta))
+        Mq = pin.crba(self.model, self.data, self._q(theta, "theta"))
         Mq[self._lower] = Mq.T[self._lower]  # crba fills the upper triangle only
         return self.T.T @ Mq @ self.T
 
     def coriolis_matrix(self, theta: npt.ArrayLike, dtheta: npt.ArrayLike) -> np.ndarray:
         """C(theta, dtheta) (6x6, eq 17) [kg m^2/s], from Pinocchio (M ddtheta + C dtheta = tau)."""
-        q, v = self.to_q(theta), self.T @ as_array(dtheta, (6,), "dtheta")
-        return self.T.T @ pin.computeCoriolisMatrix(self.model, self.data, q, v) @ self.T
+        q, v = self._q(theta, "theta"), self._q(dtheta, "dtheta")
+        C = self.T.T @ pin.computeCoriolisMatrix(self.model, self.data, q, v) @ self.T
+        return self._finite(C, "coriolis_matrix", dtheta=v)
 
     def inverse_dynamics(
         self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike
@@ -204,16 +239,29 @@ class Robot:
 
         Gravity is along -z, normal to the plane of motion: it exerts no torque about the z axes.
         """
-        q = self.to_q(theta)
-        v = self.T @ as_array(dtheta, (6,), "dtheta")
-        a = self.T @ as_array(ddtheta, (6,), "ddtheta")
-        return self.T.T @ pin.rnea(self.model, self.data, q, v, a)
+        q, v, a = self._q(theta, "theta"), self._q(dtheta, "dtheta"), self._q(ddtheta, "ddtheta")
+        D = self.T.T @ pin.rnea(self.model, self.data, q, v, a)
+        return self._finite(D, "inverse_dynamics", dtheta=v, ddtheta=a)
 
     def constraint_residual(self, theta: npt.ArrayLike) -> np.ndarray:
         """H(theta) (4,, eq 18) [m]: tip 1 minus tip 2, tip 1 minus tip 3, from frame kinematics."""
-        pin.framesForwardKinematics(self.model, self.data, self.to_q(theta))
+        pin.framesForwardKinematics(self.model, self.data, self._q(theta, "theta"))
         o1, o2, o3 = (self.data.oMf[f].translation[:2] for f in self.tip_frames)
         return np.concatenate([o1 - o2, o1 - o3])
+
+    def check_closure(self, theta: npt.ArrayLike, tol: float = CLOSURE_TOL) -> np.ndarray:
+        """theta (6,) if it closes the loops, |H(theta)| <= tol [m] (eq 18), else :class:`InputError`."""
+        th = as_array(theta, (6,), "theta")
+        h = float(np.max(np.abs(kin.loop_residual(self.params, th[None]))))
+        if not h <= tol:
+            raise InputError(
+                f"theta={th.round(9)} rad does not close the loops: |H|={h:.3g} m > {tol:.3g} m (eq 18); "
+                f"use inverse_kinematics or forward_kinematics for consistent angles",
+                name="theta",
+                value=th,
+                expected=f"|H(theta)| <= {tol:g} m",
+            )
+        return th
 
     def _constraint_jacobian_q(self, q: np.ndarray) -> np.ndarray:
         pin.computeJointJacobians(self.model, self.data, q)
@@ -224,7 +272,7 @@ class Robot:
 
     def constraint_jacobian(self, theta: npt.ArrayLike) -> np.ndarray:
         """A(theta) = dH/dtheta (4x6, eqs 19-20) [m/rad], from Pinocchio's constraint Jacobian."""
-        return self._constraint_jacobian_q(self.to_q(theta)) @ self.T
+        return self._constraint_jacobian_q(self._q(theta, "theta")) @ self.T
 
     def projector(self, theta: npt.ArrayLike) -> np.ndarray:
         """P = I - A^T (A M^-1 A^T)^-1 A M^-1 (eq 22), which annihilates A^T lambda."""
@@ -232,8 +280,14 @@ class Robot:
         M = self.mass_matrix(theta)
         MinvAt = np.linalg.solve(M, A.T)
         S = A @ MinvAt
-        if np.linalg.cond(S) > 1e12:
-            raise SingularityError(f"A M^-1 A^T is singular at theta={np.asarray(theta).round(9)}")
+        cond = float(np.linalg.cond(S))
+        if cond > 1e12:
+            raise SingularityError(
+                f"A M^-1 A^T is singular (condition number {cond:.3g}) at theta={np.asarray(theta).round(9)}",
+                theta=np.asarray(theta, dtype=float),
+                measure=cond,
+                tolerance=1e12,
+            )
         return np.eye(6) - A.T @ np.linalg.solve(S, MinvAt.T)
 
     def forward_dynamics(
@@ -245,33 +299,41 @@ class Robot:
         no friction; eq 18 twice differentiated) by Pinocchio's ``constraintDynamics``.
 
         Raises:
+            InputError: theta does not close the loops (:meth:`check_closure`), bad shapes or
+                values, or inputs so large that the result is not finite.
             SingularityError: two or more chains are singular, so A loses rank.
         """
-        th = as_array(theta, (6,), "theta")
+        th = self.check_closure(theta)
         tau = np.zeros(6)
         tau[:3] = as_array(tau_a, (3,), "tau_a")
         sines = np.abs(kin.chain_sines(th[None])[0])
         if np.count_nonzero(sines < self.singular_tol) > 1:
             # A = [[J1, -J2, 0], [J1, 0, -J3]] keeps rank 4 unless two singular chains have
             # parallel images (their links all collinear): only then is lambda not unique.
-            sigma = np.linalg.svd(self.constraint_jacobian(th), compute_uv=False)[-1]
+            sigma = float(np.linalg.svd(self.constraint_jacobian(th), compute_uv=False)[-1])
             if sigma < self.singular_tol * self.params.length:
+                chains = tuple((np.flatnonzero(sines < self.singular_tol) + 1).tolist())
                 raise SingularityError(
-                    f"chains {(np.flatnonzero(sines < self.singular_tol) + 1).tolist()} are singular "
-                    f"at theta={th.round(9)}: the loop-closure Jacobian A loses rank "
-                    f"(smallest singular value {sigma:.3g} m/rad), the constraint force is not unique"
+                    f"chains {list(chains)} are singular at theta={th.round(9)}: the loop-closure Jacobian "
+                    f"A loses rank (smallest singular value {sigma:.3g} m/rad), the constraint force is "
+                    f"not unique",
+                    chains=chains,
+                    theta=th,
+                    measure=sigma,
+                    tolerance=self.singular_tol * self.params.length,
                 )
+        v = self._q(dtheta, "dtheta")
         a = pin.constraintDynamics(
             self.model,
             self.data,
             self.T @ th,
-            self.T @ as_array(dtheta, (6,), "dtheta"),
+            v,
             self.T_inv.T @ tau,
             self.constraint_models,
             self.constraint_datas,
             self.prox_settings,
         )
-        return self.T_inv @ a
+        return self._finite(self.T_inv @ a, "forward_dynamics", dtheta=v, tau_a=tau)
 
     def __repr__(self) -> str:
         return f"Robot(params={self.params!r}, modes={tuple(int(m) for m in self.modes)})"

@@ -13,11 +13,9 @@ The controller is any callable ``controller(t, theta_a) -> u`` (:class:`Controll
 imports the ``controllers`` package.
 
 Cost: the default "euler" plant (drift-kick-drift Verlet) makes one ``constraintDynamics`` call
-(3-4 us) per 0.5 ms step plus about 1 us of Python, and the loop about 4 us per 2 ms period; the
-6.85 s circle runs 79 to 87 times faster than real time under the paper's PD and 35 to 70 times
-under the augmented PD with the QP distribution (2-core shared machine, whose speed varies);
-"rk4" makes four calls per step (6x). The records are flat lists of floats: the loop keeps no
-container per period, so the garbage collector does not run during the loop.
+per 0.5 ms step, "rk4" four (measured real-time factors: the README's benchmark section). The
+records are flat lists of floats: the loop keeps no container per period, so the garbage
+collector does not run during the loop.
 """
 
 from __future__ import annotations
@@ -29,14 +27,18 @@ import numpy as np
 import numpy.typing as npt
 
 from gpm import kinematics as kin
-from gpm._validate import as_array, positive
+from gpm.devices import quantize, saturate
 from gpm.errors import InputError, SingularityError
 from gpm.integrator import Integrator, check_friction_stiffness
 from gpm.plant import PlantParams
-from gpm.result import SimulationResult
 from gpm.robot import Robot
+from gpm.simulation_result import SimulationResult
+from gpm.validation import as_array, integer, positive
 
 _F64 = np.dtype(np.float64)  # the native float64 descriptor (other byte orders take the slow path)
+
+MAX_PERIODS = 10_000_000
+"""Largest number of control periods of one run (5.6 hours at 2 ms): a guard against exhausting memory."""
 
 
 class Controller(Protocol):
@@ -86,34 +88,45 @@ def simulate(
             longer finite: a singularity was reached, or the torques are too large for dt).
         ParameterError: the plant's friction is too stiff for its explicit step (see PlantParams),
             checked at the initial pose only: dt lambda_max depends on the pose through the
-            constrained inverse inertia, and the check does not follow the run. With Table 2
-            friction and the default v_c, dt it measured at most 0.41 along the four presets and
-            0.61 over 300 random poses with every |sin(tb_i - ta_i)| >= 0.1, against the limit 1.
+            constrained inverse inertia, and the check does not follow the run
+            (:func:`gpm.integrator.check_friction_stiffness`).
     """
     plant = PlantParams() if plant is None else plant
     if not isinstance(plant, PlantParams):
-        raise InputError(f"plant must be a gpm.PlantParams, got {type(plant).__name__}")
+        raise InputError(
+            f"plant must be a gpm.PlantParams, got {type(plant).__name__}", name="plant", value=plant
+        )
     if not isinstance(robot, Robot):
-        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}")
+        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot)
     if not callable(controller):
-        raise InputError(f"controller must be callable as controller(t, theta_a), got {controller!r}")
+        raise InputError(
+            f"controller must be callable as controller(t, theta_a), got {controller!r}",
+            name="controller",
+            value=controller,
+        )
     duration = positive("duration", duration, "s")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InputError(f"seed={seed!r} must be an integer >= 0 (runs are reproducible by default)")
+    integer("seed", seed, minimum=0)
     theta, dtheta = _initial_state(robot, theta0, p0, dtheta0)
     check_friction_stiffness(robot, plant, theta)
     n = max(1, math.ceil(duration / plant.period - 1e-9))
+    if n > MAX_PERIODS:
+        raise InputError(
+            f"duration={duration!r} s is {n} control periods, above the largest accepted {MAX_PERIODS}",
+            name="duration",
+            value=duration,
+            expected=f"<= {MAX_PERIODS * plant.period:g} s",
+        )
     rng = np.random.default_rng(seed)
     noise = rng.normal(0.0, plant.encoder_noise, (n + 1, 3)) if plant.encoder_noise > 0 else None
     if hasattr(controller, "reset") and callable(controller.reset):
         controller.reset()
     integ = Integrator(robot, plant)
-    Q, V, Y, U, TAU, F = _execute(robot, integ, controller, robot.T @ theta, robot.T @ dtheta, n, noise)
-    th = Q @ robot.T_inv.T
+    Q, V, Y, U, TAU, F = _execute(robot, integ, controller, robot.to_q(theta), robot.to_q(dtheta), n, noise)
+    th = robot.from_q(Q)
     return SimulationResult(
         t=np.arange(n + 1) * plant.period,
         theta=th,
-        dtheta=V @ robot.T_inv.T,
+        dtheta=robot.from_q(V),
         p=kin.tips(robot.params, th)[:, 0],
         theta_a_measured=Y,
         command=U,
@@ -130,7 +143,9 @@ def _initial_state(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Consistent initial theta (|H| ~ 1e-15 m) and dtheta (A dtheta = 0)."""
     if (theta0 is None) == (p0 is None):
-        raise InputError("give exactly one of theta0 (6,) [rad] or p0 (2,) [m] as the initial state")
+        raise InputError(
+            "give exactly one of theta0 (6,) [rad] or p0 (2,) [m] as the initial state", name="theta0, p0"
+        )
     if p0 is not None:
         theta = robot.inverse_kinematics(as_array(p0, (2,), "p0"))
     else:
@@ -139,7 +154,10 @@ def _initial_state(
         if np.max(np.abs(h)) > 1e-6:
             raise InputError(
                 f"theta0={theta.round(9)} rad does not close the loops: |H|={np.max(np.abs(h)):.3g} m "
-                f"> 1e-6 m (eq 18); give p0 or consistent angles"
+                f"> 1e-6 m (eq 18); give p0 or consistent angles",
+                name="theta0",
+                value=theta,
+                expected="|H(theta0)| <= 1e-6 m",
             )
         for _ in range(3):  # Gauss-Newton on H = 0, minimum-norm steps
             theta -= np.linalg.lstsq(robot.constraint_jacobian(theta), h, rcond=None)[0]
@@ -153,7 +171,10 @@ def _initial_state(
     if np.max(np.abs(r)) > 1e-6:
         raise InputError(
             f"dtheta0={dtheta.round(9)} rad/s violates the velocity closure: |A dtheta|="
-            f"{np.max(np.abs(r)):.3g} m/s > 1e-6 m/s (eq 20); use dtheta = G(theta) dp"
+            f"{np.max(np.abs(r)):.3g} m/s > 1e-6 m/s (eq 20); use dtheta = G(theta) dp",
+            name="dtheta0",
+            value=dtheta,
+            expected="|A dtheta0| <= 1e-6 m/s",
         )
     # P^T dtheta = dtheta - M^-1 A^T (A M^-1 A^T)^-1 A dtheta: the M-orthogonal projection (eq 22)
     return theta, robot.projector(theta).T @ dtheta
@@ -166,9 +187,13 @@ def _command(u: npt.ArrayLike, t: float) -> tuple[float, float, float]:
         u0, u1, u2 = u  # type: ignore[misc]
         u0, u1, u2 = float(u0), float(u1), float(u2)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"controller must return 3 commands [counts] at t={t:.6g} s, got {u!r}") from exc
+        raise InputError(
+            f"controller must return 3 commands [counts] at t={t:.6g} s, got {u!r}", name="command", value=u
+        ) from exc
     if not (math.isfinite(u0) and math.isfinite(u1) and math.isfinite(u2)):
-        raise InputError(f"controller returned non-finite commands {(u0, u1, u2)} at t={t:.6g} s")
+        raise InputError(
+            f"controller returned non-finite commands {(u0, u1, u2)} at t={t:.6g} s", name="command", value=u
+        )
     return u0, u1, u2
 
 
@@ -176,11 +201,15 @@ def _diverged(t: float, theta: np.ndarray, dtheta: np.ndarray, plant: PlantParam
     """The error raised when the integrated state stops being finite (theta, dtheta: the last
     finite state [rad, rad/s])."""
     sines = np.abs(kin.chain_sines(theta[None])[0])
+    chain = int(np.argmin(sines)) + 1
     return SingularityError(
         f"the simulation diverged before t={t:.6g} s (state not finite); at t={t - plant.period:.6g} s "
         f"max |dtheta|={np.max(np.abs(dtheta)):.3g} rad/s and min |sin(tb_i - ta_i)|={sines.min():.3g} "
-        f"(chain {int(np.argmin(sines)) + 1}): the motion reached a singularity, or torques up to "
-        f"{plant.torque_limit:.4g} N m are too large for dt={plant.dt} s"
+        f"(chain {chain}): the motion reached a singularity, or torques up to "
+        f"{plant.torque_limit:.4g} N m are too large for dt={plant.dt} s",
+        chains=(chain,),
+        theta=theta,
+        measure=float(sines.min()),
     )
 
 
@@ -207,7 +236,7 @@ def _execute(
     i0, i1, i2 = integ.ia
     res = plant.encoder_resolution
     nz = noise.tolist() if noise is not None else None
-    lim, k = plant.command_limit, plant.board.k  # tau = u / k: Board.to_torque, inlined
+    lim, k = plant.command_limit, plant.board.k  # tau = saturate(u) / k (gpm.devices, eq 24)
     period = plant.period
     step = integ.advance
     tau = np.zeros(6)
@@ -216,15 +245,15 @@ def _execute(
         t = j * period
         ql, vl = q.tolist(), v.tolist()
         if not isfinite(sum(ql) + sum(vl)):
-            T_inv = robot.T_inv
-            raise _diverged(t, T_inv @ np.array(Qs[-len(ql) :]), T_inv @ np.array(Vs[-len(vl) :]), plant)
+            raise _diverged(
+                t, robot.from_q(np.array(Qs[-len(ql) :])), robot.from_q(np.array(Vs[-len(vl) :])), plant
+            )
         Qs += ql
         Vs += vl
         y0, y1, y2 = ql[i0], ql[i1], ql[i2]  # q[ia] = ta (absolute encoders, eq 30's ta)
         if nz is not None:
             y0, y1, y2 = y0 + nz[j][0], y1 + nz[j][1], y2 + nz[j][2]
-        if res > 0:  # mid-tread quantizer (round half to even, as np.rint)
-            y0, y1, y2 = round(y0 / res) * res, round(y1 / res) * res, round(y2 / res) * res
+        y0, y1, y2 = quantize(y0, res), quantize(y1, res), quantize(y2, res)
         Ys += (y0, y1, y2)
         u = controller(t, np.array((y0, y1, y2)))
         if type(u) is ndarray and u.dtype is f64 and u.shape == (3,):  # the usual output, no copy
@@ -234,16 +263,11 @@ def _execute(
         else:
             u0, u1, u2 = _command(u, t)
         Us += (u0, u1, u2)
-        # saturation: min(lim, max(-lim, u)) / k as chained comparisons (u finite)
-        tm = (
-            (u0 if -lim <= u0 <= lim else (lim if u0 > 0.0 else -lim)) / k,
-            (u1 if -lim <= u1 <= lim else (lim if u1 > 0.0 else -lim)) / k,
-            (u2 if -lim <= u2 <= lim else (lim if u2 > 0.0 else -lim)) / k,
-        )
+        tm = (saturate(u0, lim) / k, saturate(u1, lim) / k, saturate(u2, lim) / k)
         Ts += tm
         if j == n:
-            Fs += plant.friction_torque(v[integ.ia]).tolist()
+            Fs += integ.friction_torques(vl, tau)
             break
         q, v, f = step(q, v, tm, tau)
-        Fs.extend(f)  # f may be an array ("rk4"): list += array would be numpy addition
+        Fs += f
     return tuple(np.array(x, dtype=float).reshape(n + 1, -1) for x in (Qs, Vs, Ys, Us, Ts, Fs))

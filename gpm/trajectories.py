@@ -1,7 +1,7 @@
 """End-effector reference trajectories: the paper's line and circle (SPEC.md section 6).
 
-A :class:`Trajectory` samples p(t), dp(t), ddp(t) [m, m/s, m/s^2] at t_k = k h, k = 0..N-1;
-through a :class:`gpm.Robot` it gives theta, dtheta, ddtheta (eqs 1-4 and their derivatives).
+Each generator samples p(t), dp(t), ddp(t) [m, m/s, m/s^2] at t_k = k h into a
+:class:`gpm.Trajectory` (:mod:`gpm.trajectory`):
 
 - :func:`line`: straight segment with a trapezoidal speed profile (the paper's "T-curve"):
   constant acceleration amax up to vmax, cruise, constant deceleration to rest at the end
@@ -20,13 +20,11 @@ does not state the number of laps of its circles; its Figs. 7 and 8 span 0-6000 
 (Figs. 5 and 6 span 1000 and 400 ms for lines that last 1.11 and 0.47 s): 3 laps with 0.25 s
 ramps last 6.85 s and 2.89 s, our choice.
 
-After its end a trajectory holds its last point at rest (:meth:`Trajectory.sample`). The
-generators return a :class:`GeneratedTrajectory`, whose ``sample`` evaluates them exactly
-between the samples.
-
-The generators know no robot; a trajectory that leaves the workspace of a given robot is refused
-with :class:`gpm.WorkspaceError` by :func:`gpm.workspace.check_workspace`, which
-:meth:`Trajectory.joints` calls before computing the joint reference (so before any run).
+The generators return a :class:`gpm.Trajectory` that keeps its generator, so that its ``sample``
+evaluates them exactly between the samples. They know no robot; a trajectory that leaves the
+workspace of a given robot is refused with :class:`gpm.WorkspaceError` by
+:func:`gpm.workspace.check_workspace`, which :meth:`gpm.Trajectory.joints` calls before computing
+the joint reference (so before any run).
 """
 
 from __future__ import annotations
@@ -34,148 +32,22 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from functools import partial
-from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
-from gpm._validate import as_array, positive
 from gpm.errors import InputError
-from gpm.kinematics import JointTrajectory
 from gpm.profiles import speed_ramp, t_curve, t_curve_phases
-from gpm.robot import Robot
-from gpm.workspace import check_workspace
+from gpm.trajectory import Evaluate, Trajectory
+from gpm.validation import as_array, at_most, positive
+
+MAX_SAMPLES = 10_000_000
+"""Largest number of samples a generator makes (5.6 hours at 2 ms): a guard against exhausting memory."""
 
 
-class Trajectory(NamedTuple):
-    """End-effector reference sampled at a fixed period.
-
-    Attributes:
-        t: Sample times (N,) [s], t[k] = k h, t[0] = 0.
-        p: Points (N, 2) [m].
-        dp: Velocities (N, 2) [m/s].
-        ddp: Accelerations (N, 2) [m/s^2].
-    """
-
-    t: np.ndarray
-    p: np.ndarray
-    dp: np.ndarray
-    ddp: np.ndarray
-
-    @property
-    def duration(self) -> float:
-        """Time of the last sample [s]."""
-        return float(self.t[-1])
-
-    @property
-    def period(self) -> float:
-        """Sampling period h [s]."""
-        return float(self.t[1] - self.t[0]) if len(self.t) > 1 else math.inf
-
-    @property
-    def n_samples(self) -> int:
-        """Number of samples N (``len()`` of a NamedTuple counts its four fields)."""
-        return len(self.t)
-
-    @property
-    def speed(self) -> np.ndarray:
-        """|dp| (N,) [m/s]."""
-        return np.hypot(self.dp[:, 0], self.dp[:, 1])
-
-    def joints(self, robot: Robot, min_sine: float = 0.1) -> JointTrajectory:
-        """theta, dtheta, ddtheta (N, 6) through the robot's analytic kinematics (eqs 1-4).
-
-        The whole trajectory is first checked by :func:`check_workspace` (``min_sine``), so a
-        reference that leaves the workspace is refused before any joint motion, hence any
-        controller built on it, exists.
-
-        Raises:
-            WorkspaceError: a sample is out of reach or too near the workspace boundary.
-        """
-        check_workspace(robot, self, min_sine)
-        return robot.joint_trajectory(self.p, self.dp, self.ddp)
-
-    def sample(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, dp, ddp) at time(s) t [s]: (2,) each for a scalar, (M, 2) for M times.
-
-        On the sample grid (within 1e-9 h) the samples themselves. Between samples, a trajectory
-        made by :func:`line` or :func:`circle` (a :class:`GeneratedTrajectory`, unchanged since)
-        evaluates its generator: exact, including across the T-curve's acceleration switches.
-        Any other (built by hand, or derived with ``_replace``) interpolates: p by cubic Hermite
-        interpolation of (p, dp), dp by that of (dp, ddp), ddp linearly (errors O(h^4), O(h^4),
-        O(h^2) on smooth pieces; across a jump of ddp, such as the line's switches, ddp is wrong
-        by up to the jump over the straddling interval, p and dp by O(h^2), O(h) of it).
-        Before 0 the first point, after the end the last point, both at rest (zero dp and ddp).
-
-        Raises:
-            InputError: t is not a finite time or a 1-D array of finite times.
-        """
-        h, n = self.period, len(self.t)
-        if np.ndim(t) == 0:  # fast path for controllers: one time on the grid
-            try:
-                x = float(t) / h  # type: ignore[arg-type]
-            except (TypeError, ValueError):
-                x = math.nan
-            if math.isfinite(x):
-                k = round(x)
-                if 0 <= k < n and abs(x - k) <= 1e-9 * max(1.0, abs(x)):
-                    return self.p[k].copy(), self.dp[k].copy(), self.ddp[k].copy()
-        try:
-            tt = np.asarray(t, dtype=float)
-        except (TypeError, ValueError):
-            tt = np.full(2, np.nan)
-        scalar = tt.ndim == 0
-        tt = np.atleast_1d(tt)
-        if tt.ndim != 1 or not np.all(np.isfinite(tt)):
-            raise InputError(f"t must be a finite time or 1-D array of finite times [s], got {t!r}")
-        x = tt / h
-        evaluate = getattr(self, "evaluate", None)
-        if evaluate is not None:
-            p, dp, ddp = evaluate(np.clip(tt, 0.0, self.duration))
-            k = np.rint(x)
-            grid = (np.abs(x - k) <= 1e-9 * np.maximum(1.0, np.abs(x))) & (k >= 0) & (k < n)
-            kg = k[grid].astype(int)
-            p[grid], dp[grid], ddp[grid] = self.p[kg], self.dp[kg], self.ddp[kg]
-        else:
-            p, dp, ddp = self._interpolate(x)
-        eps = 1e-9 * h
-        before, after = tt < -eps, tt > self.duration + eps
-        p[before], p[after] = self.p[0], self.p[-1]
-        dp[before | after] = 0.0
-        ddp[before | after] = 0.0
-        return (p[0], dp[0], ddp[0]) if scalar else (p, dp, ddp)
-
-    def _interpolate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, dp, ddp) (M, 2) at x = t / h (M,) by Hermite and linear interpolation (:meth:`sample`)."""
-        h, n = self.period, len(self.t)
-        k = np.clip(np.floor(x + 1e-9), 0, max(n - 2, 0)).astype(int)
-        u = np.clip(x - k, 0.0, 1.0)[:, None]
-        k1 = np.minimum(k + 1, n - 1)
-        # cubic Hermite basis on [0, 1]
-        h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
-        h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
-        p = h00 * self.p[k] + h10 * h * self.dp[k] + h01 * self.p[k1] + h11 * h * self.dp[k1]
-        dp = h00 * self.dp[k] + h10 * h * self.ddp[k] + h01 * self.dp[k1] + h11 * h * self.ddp[k1]
-        ddp = (1 - u) * self.ddp[k] + u * self.ddp[k1]
-        return p, dp, ddp
-
-
-class GeneratedTrajectory(Trajectory):
-    """A :class:`Trajectory` made by :func:`line` or :func:`circle`, which also keeps its generator
-    ``evaluate(t) -> (p, dp, ddp)`` ((M,) [s] -> (M, 2) each) for exact :meth:`~Trajectory.sample`.
-
-    Same fields, same tuple; ``_replace`` gives a copy without the generator (its arrays may no
-    longer be the generator's), which interpolates. Do not modify the arrays in place.
-    """
-
-    evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
-
-
-def _generated(t: np.ndarray, evaluate: Callable, te: np.ndarray) -> GeneratedTrajectory:
+def _generated(t: np.ndarray, evaluate: Evaluate, te: np.ndarray) -> Trajectory:
     """The trajectory sampled at t [s] by ``evaluate`` at the profile times te [s] (:func:`_grid`)."""
-    traj = GeneratedTrajectory(t, *evaluate(te))
-    traj.evaluate = evaluate
-    return traj
+    return Trajectory(t, *evaluate(te), evaluate=evaluate)
 
 
 # ---------------------------------------------------------------------------- generators
@@ -184,6 +56,7 @@ def _grid(duration: float, period: float, extra: float = 0.0) -> tuple[np.ndarra
     seconds; and the times at which to evaluate the profile: t, with the sample within 1e-9 h
     of ``duration`` snapped onto it (so that it is exactly at rest)."""
     n = math.ceil(duration / period - 1e-9) + round(extra / period)
+    at_most("trajectory samples", n + 1, MAX_SAMPLES, "samples")
     t = np.arange(n + 1) * period
     return t, np.where(np.abs(t - duration) <= 1e-9 * period, duration, t)
 
@@ -250,8 +123,13 @@ def circle(
     a, c = as_array(start, (2,), "start"), as_array(centre, (2,), "centre")
     speed, laps = positive("speed", speed, "m/s"), positive("laps", laps, "turns")
     period, ramp = positive("period", period, "s"), positive("ramp", ramp, "s", allow_zero=True)
-    if direction not in (1, -1):
-        raise InputError(f"direction={direction!r} must be +1 (anticlockwise) or -1 (clockwise)")
+    if isinstance(direction, bool) or direction not in (1, -1):
+        raise InputError(
+            f"direction={direction!r} must be +1 (anticlockwise) or -1 (clockwise)",
+            name="direction",
+            value=direction,
+            expected="+1 or -1",
+        )
     R = float(np.hypot(*(a - c)))
     if R < 1e-9:
         raise InputError(f"circle start={tuple(a)} m is its centre: the radius must be > 0")
@@ -291,6 +169,11 @@ PRESETS: dict[str, Callable[..., Trajectory]] = {
 
 def preset(name: str, period: float = 0.002) -> Trajectory:
     """One of :data:`PRESETS` sampled at ``period`` [s]."""
-    if name not in PRESETS:
-        raise InputError(f"unknown trajectory preset {name!r}; choose one of {sorted(PRESETS)}")
-    return PRESETS[name](period=period)
+    if not isinstance(name, str) or name not in PRESETS:
+        raise InputError(
+            f"unknown trajectory preset {name!r}; choose one of {sorted(PRESETS)}",
+            name="preset",
+            value=name,
+            expected=f"one of {sorted(PRESETS)}",
+        )
+    return PRESETS[name](period=positive("period", period, "s"))

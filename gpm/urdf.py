@@ -82,10 +82,10 @@ def write_urdf(params: RobotParams = GPM2002) -> str:
     return "".join(parts)
 
 
-def default_urdf_path() -> Path:
-    """Path of the shipped ``gpm2002.urdf`` (inside the installed package, or the source tree)."""
-    shipped = resources.files("gpm") / "urdf" / "gpm2002.urdf"
-    if shipped.is_file():
-        return Path(str(shipped))
-    source_tree = Path(__file__).resolve().parent.parent / "urdf" / "gpm2002.urdf"
-    return source_tree
+def urdf_path() -> Path:
+    """Path of the shipped ``gpm2002.urdf``, package data of :mod:`gpm` (``gpm/data/``).
+
+    In the source tree ``gpm/data/gpm2002.urdf`` is a link to the source file
+    ``urdf/gpm2002.urdf`` at the repository's top; the wheel ships the file itself.
+    """
+    return Path(str(resources.files("gpm") / "data" / "gpm2002.urdf"))

@@ -6,30 +6,31 @@ Entry points: :func:`identify` (a simulated identification run, both methods, ag
 Building blocks: :class:`RunLog` (the robot's log, CSV/NPZ), :func:`from_log` /
 :func:`from_simulation` (joint states for eq 24), :func:`identify_paper` (SPEC.md section 4,
 eqs 21-28), :func:`identify_full` (base inertial parameters through the loop closure, Pinocchio's
-joint-torque regressor), :func:`optimize_excitation` and :data:`EXCITATION` (Fourier excitation).
+joint-torque regressor), :func:`optimize_excitation` (:class:`ExcitationDesign`) and
+:data:`EXCITATION`, the optimized Fourier path.
 """
 
 from identification.excitation import (
     EXCITATION,
-    Excitation,
+    ExcitationDesign,
     ExcitationLimits,
     excitation_trajectory,
     optimize_excitation,
 )
-from identification.experiment import identify
-from identification.full import FullResult, identify_full
+from identification.full_method import FullResult, identify_full
 from identification.inertial import BaseParameters, base_parameters
 from identification.lstsq import IdentificationWarning
-from identification.measured import LogReport, identify_log
-from identification.paper import PaperResult, identify_paper
-from identification.report import IdentificationReport
+from identification.measured_log import LogReport, identify_log
+from identification.paper_method import PaperResult, identify_paper
 from identification.runlog import RunLog
 from identification.samples import Samples, from_log, from_simulation
+from identification.simulated_report import IdentificationReport
+from identification.simulated_run import identify
 
 __all__ = [
     "EXCITATION",
     "BaseParameters",
-    "Excitation",
+    "ExcitationDesign",
     "ExcitationLimits",
     "FullResult",
     "IdentificationReport",

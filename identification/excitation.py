@@ -20,21 +20,19 @@ import numpy as np
 import numpy.typing as npt
 from scipy import optimize
 
+from gpm import GpmError, InfeasibleError, InputError, Robot, Trajectory
 from gpm import kinematics as kin
-from gpm.errors import GpmError, InfeasibleError, InputError
-from gpm.robot import Robot
-from gpm.trajectories import Trajectory
 from identification import inertial
 from identification.fourier import EXCITATION, FourierPath, excitation_trajectory
-from identification.full import full_regressor
+from identification.full_method import full_regressor
 from identification.lstsq import scaled_condition
-from identification.paper import paper_regressor
+from identification.paper_method import paper_regressor
 from identification.samples import Samples
 from identification.stacking import DEFAULT_VELOCITY_THRESHOLD
 
 __all__ = [
     "EXCITATION",
-    "Excitation",
+    "ExcitationDesign",
     "ExcitationLimits",
     "FourierPath",
     "PathCheck",
@@ -126,7 +124,7 @@ def condition_number(
     return scaled_condition(W)
 
 
-class Excitation(NamedTuple):
+class ExcitationDesign(NamedTuple):
     """Result of :func:`optimize_excitation`.
 
     Attributes:
@@ -158,7 +156,7 @@ def optimize_excitation(
     starts: int = 12,
     max_evaluations: int = 1500,
     seed: int = 0,
-) -> Excitation:
+) -> ExcitationDesign:
     """A Fourier path (module docstring) of low regressor condition number within the limits.
 
     Args:
@@ -242,7 +240,7 @@ def optimize_excitation(
     p, dp, ddp = fp.sample(t)
     chk = check_path(robot, p, dp, ddp, limits)
     cond = condition_number(robot, Trajectory(t, p, dp, ddp), method, base=base)
-    return Excitation(fp, cond, cond_start, chk, count, time.perf_counter() - start)
+    return ExcitationDesign(fp, cond, cond_start, chk, count, time.perf_counter() - start)
 
 
 def condition_numbers(robot: Robot, path: Trajectory) -> dict[str, float]:

@@ -17,8 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from gpm.errors import InputError
-from gpm.trajectories import Trajectory
+from gpm import InputError, Trajectory
 
 
 @dataclass(frozen=True, eq=False)

@@ -25,9 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from gpm import Robot, WorkspaceError
 from gpm import kinematics as kin
-from gpm.errors import WorkspaceError
-from gpm.robot import Robot
 from identification import projection
 
 FIELDS = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -62,12 +61,18 @@ def standard_parameters(robot: Robot) -> np.ndarray:
 
 def joint_regressor(robot: Robot, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:
     """T^T Y (N, 6, 10 n_bodies): D = T^T Y pi in paper coordinates [N m per unit parameter]."""
-    q, v, a = theta @ robot.T.T, dtheta @ robot.T.T, ddtheta @ robot.T.T
+    q, v, a = (
+        np.atleast_2d(robot.to_q(theta)),
+        np.atleast_2d(robot.to_q(dtheta)),
+        np.atleast_2d(robot.to_q(ddtheta)),
+    )
     model, data = robot.model, robot.data
-    Y = np.empty((theta.shape[0], model.nv, 10 * (model.njoints - 1)))
-    for n in range(theta.shape[0]):
-        Y[n] = pin.computeJointTorqueRegressor(model, data, q[n], v[n], a[n])
-    return np.einsum("ji,njk->nik", robot.T, Y)
+    n, c = theta.shape[0], 10 * (model.njoints - 1)
+    Y = np.empty((n, model.nv, c))
+    for k in range(n):
+        Y[k] = pin.computeJointTorqueRegressor(model, data, q[k], v[k], a[k])
+    # each column is a generalized force: tau = T^T tau_q, column by column
+    return robot.tau_from_pin(Y.transpose(0, 2, 1).reshape(-1, model.nv)).reshape(n, c, 6).transpose(0, 2, 1)
 
 
 def projected_regressor(

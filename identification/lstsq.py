@@ -24,7 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gpm.errors import IdentificationError
+from gpm import IdentificationError
 from identification import hac
 
 COND_LIMIT = 1e6

@@ -19,18 +19,17 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from gpm.errors import InputError
+from gpm import InputError
+from gpm.friction import coulomb_from_rows, friction_array
 
 
 def friction_counts(
     fv: np.ndarray, d_plus_fs: np.ndarray, d_minus_fs: np.ndarray, dta: np.ndarray
 ) -> np.ndarray:
-    """Eq 23 in counts (N, 3) at active velocities dta (N, 3) [rad/s].
-
-    f = fv dta + (d + fs) for dta > 0, (d - fs) for dta < 0, d at rest.
-    """
-    coulomb = np.where(dta > 0, d_plus_fs, np.where(dta < 0, d_minus_fs, 0.5 * (d_plus_fs + d_minus_fs)))
-    return fv * dta + coulomb
+    """Eq 23 in counts (N, 3) at active velocities dta (N, 3) [rad/s], from the parameters of
+    eq 26 (fv, d + fs, d - fs): :func:`gpm.friction.friction` with exact sign (d at rest)."""
+    fs, d = coulomb_from_rows(d_plus_fs, d_minus_fs)
+    return friction_array(dta, d, fs, fv)
 
 
 class Prediction(NamedTuple):

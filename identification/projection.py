@@ -24,9 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from gpm import Robot, SingularityError
 from gpm import kinematics as kin
-from gpm.errors import SingularityError
-from gpm.robot import Robot
 
 
 def inverse_dynamics(robot: Robot, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from gpm.errors import IdentificationError, InputError
+from gpm import IdentificationError, InputError
 
 CSV_HEADER = "t [s],theta_a1 [rad],theta_a2 [rad],theta_a3 [rad],u1 [counts],u2 [counts],u3 [counts]"
 

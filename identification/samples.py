@@ -29,8 +29,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import signal
 
-from gpm.errors import IdentificationError, InputError
-from gpm.robot import Robot
+from gpm import IdentificationError, InputError, Robot
 from identification.lstsq import IdentificationWarning
 from identification.runlog import RunLog, as_series
 

@@ -16,7 +16,7 @@ Per sample n the identification equations are W_n x = y_n (r rows). Before stack
 3. *Weights*: optional positive weight per sample, applied as sqrt(w) to its rows.
 
 The least-squares statistics (:func:`fit`) count r_eff independent equations per sample (the rank
-of its rows: 2 for both left factors of :mod:`identification.paper`) and, by default, take the
+of its rows: 2 for both left factors of :mod:`identification.paper_method`) and, by default, take the
 residuals' correlation in time into account (Newey-West, :mod:`identification.hac`).
 """
 
@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import signal
 
-from gpm.errors import IdentificationError, InputError
+from gpm import IdentificationError, InputError
 from identification.lstsq import Fit, solve
 from identification.samples import Samples
 

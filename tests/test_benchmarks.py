@@ -23,9 +23,9 @@ from conftest import (
 from hypothesis import given
 
 import gpm
-from benchmarks.baseline import BaselineAPD, ClosedFormModel
-from benchmarks.suite import run
 from controllers import AugmentedPD
+from gpm.app.bench.baseline import BaselineAPD, ClosedFormModel
+from gpm.app.bench.suite import run
 
 MODEL = ClosedFormModel()
 

@@ -12,7 +12,7 @@ import pytest
 
 import gpm
 from controllers import PAPER_GAINS, PDGains
-from gpm.board import TABLE2, Board
+from gpm import TABLE2, Board
 
 
 def test_torque_and_command_are_inverse_and_scaled_by_k():

@@ -14,7 +14,7 @@ import pytest
 
 import controllers
 import gpm
-from gpm.cli import main
+from gpm.app.cli import main
 from identification import RunLog, from_log, identify_paper
 
 
@@ -133,7 +133,7 @@ def test_errors_exit_2_with_the_message(capsys, tmp_path):
 
 
 def test_jsonable_is_strict_json():
-    from gpm._json import jsonable
+    from gpm.json_values import jsonable
 
     obj = {"a": np.array([1.0, np.nan]), "b": (np.float64(2.5), math.inf), 3: np.int64(4)}
     assert json.dumps(jsonable(obj), allow_nan=False) == '{"a": [1.0, null], "b": [2.5, null], "3": 4}'

@@ -19,19 +19,10 @@ import numpy as np
 import pytest
 
 import gpm
-from controllers import PAPER_GAINS, PD, AugmentedPD, MotorFailure, QPDistribution, make_distribution
-from controllers.experiments import (
-    NOMINAL,
-    PAPER_RMSE_MM,
-    PERFECT,
-    distribute,
-    track,
-    tracking_table,
-)
-from controllers.reproduce import reproduce
-from gpm.board import Friction
-from gpm.plant import PlantParams
-from gpm.trajectories import preset
+from controllers import NOMINAL, PAPER_GAINS, PD, PERFECT, AugmentedPD, MotorFailure, QPDistribution
+from gpm import Friction, PlantParams, preset
+from gpm.app.experiments import PAPER_RMSE_MM, distribute, track, tracking_table
+from gpm.app.reproduction import reproduce
 
 P0 = gpm.GPM2002
 ROBOT = gpm.Robot()
@@ -275,61 +266,60 @@ def test_distribute_record():
     assert math.isclose(d["limit_nm"][0], 32767 / K, rel_tol=1e-12)
 
 
-def test_screened_fast_path_equals_the_general_qp_solve(robot):
-    """The controller's float-only fast path (screened QP) returns exactly what the general
-    ``QPDistribution.solve`` returns for the same sample (tau, bounds, status): the fast path
-    is a second implementation of the screening test and must not drift from it."""
-    traj = gpm.preset("circle-0.5")
-    ctl = AugmentedPD(traj, robot, distribution="qp")
-    general = make_distribution("qp", robot, screen=True)
-    joints = traj.joints(robot)
-    ctl.reset()
-    for k in (0, 1, 200, 700, 1400):
-        tau = ctl.feedforward_torque(k * 0.002, k)
-        fast = ctl.last
-        ref = general(joints.theta[k], joints.dtheta[k], joints.ddtheta[k], k * 0.002)
-        np.testing.assert_allclose(tau, ref.tau, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(fast.tau, ref.tau, rtol=0, atol=1e-12)
-        assert fast.status == ref.status == "optimal"
-        np.testing.assert_array_equal(fast.lower, ref.lower)
-        np.testing.assert_array_equal(fast.upper, ref.upper)
+class Recording(QPDistribution):
+    """A QP strategy that keeps every sample it solves (a user's subclass of a strategy)."""
+
+    def solve(self, eq, t):
+        res = super().solve(eq, t)
+        self.log.append((t, eq, res))
+        return res
+
+    def reset(self):
+        super().reset()
+        self.log = []
 
 
 @pytest.mark.parametrize(
-    "options",
-    [{}, {"failure": MotorFailure(2, 0.2)}, {"limit": 1.2}],
-    ids=["default", "failure", "limit"],  # (a rate limit or weights W != I bypass the fast path)
+    "options", [{}, {"failure": MotorFailure(2, 0.2)}, {"limit": 1.2}], ids=["default", "failure", "limit"]
 )
-def test_fast_path_changes_no_command_in_closed_loop(robot, options):
-    """The same closed loop with the float-only fast path and without it (every sample through
-    ``QPDistribution.solve``): identical commands and statuses, with bounds active or not; and
-    the fast path is really taken where no bound binds (the screened minimum-norm torque)."""
+def test_tabulated_feedforward_in_closed_loop_is_the_closed_form(robot, options):
+    """In closed loop the strategy receives, at every control instant t_k, equation FF of the
+    desired sample k built from the closed form (IK eqs 1-4, M, C eqs 12-13, G, eq 33 with
+    Table 2; tests/closed_form.py), and the exact line optimum: tau_p + clamp(0, [s_lo, s_hi]) n
+    within the limits (a failed motor pinned at 0), by hand."""
     traj = preset("line-0.5")
-
-    def run(fast: bool):
-        ctl = AugmentedPD(traj, robot, distribution="qp", **options)
-        if not fast:
-            ctl._screened = None  # the general path only
-        res = gpm.simulate(robot, ctl, 0.4, p0=traj.p[0])
-        return res.command, ctl.statuses
-
-    calls = []
-    original = QPDistribution.screened
-
-    def counted(self, values, t):
-        out = original(self, values, t)
-        calls.append(out is not None)
-        return out
-
-    QPDistribution.screened = counted
-    try:
-        (u_fast, s_fast), (u_slow, s_slow) = run(True), run(False)
-    finally:
-        QPDistribution.screened = original
-    if not options.get("limit"):
-        assert sum(calls) > 0.4 * len(calls)  # the fast path served its share of the samples
-    np.testing.assert_allclose(u_fast, u_slow, rtol=1e-12, atol=1e-9)
-    assert s_fast == s_slow
+    qp = Recording(robot, **options)
+    ctl = AugmentedPD(traj, robot, distribution=qp)
+    res = gpm.simulate(robot, ctl, 0.4, p0=traj.p[0])
+    assert len(qp.log) == len(res.t)
+    lim = options.get("limit", 32767 / K)
+    for t, eq, r in qp.log[::7]:
+        k = round(t / T)
+        th, dth, ddth = desired(traj, k)
+        G = cf.velocity_map(P0, th)
+        D = cf.mass_matrix(P0, th) @ ddth + cf.coriolis(P0, th, dth) @ dth
+        v = dth[:3]
+        fa = ((D_PLUS + D_MINUS) / 2 + np.sign(v) * (D_PLUS - D_MINUS) / 2 + FV * v) / K
+        b = G.T @ D + G[:3].T @ fa
+        tp = np.linalg.pinv(G[:3].T) @ b
+        # 1e-6 N: the central difference of ddtheta_d (O(eps^2)) in the closed-form reference
+        np.testing.assert_allclose(eq.b, b, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(eq.tau_p, tp, rtol=0, atol=1e-6)
+        lo, hi = np.full(3, -lim), np.full(3, lim)
+        failed = options.get("failure")
+        if failed is not None and t >= failed.time:
+            lo[failed.motor] = hi[failed.motor] = 0.0
+        n = eq.n
+        with np.errstate(divide="ignore"):
+            a, c = (lo - tp) / n, (hi - tp) / n
+        s_lo, s_hi = np.max(np.minimum(a, c)), np.min(np.maximum(a, c))
+        if s_lo <= s_hi + 1e-9:
+            assert r.status == "optimal"
+            np.testing.assert_allclose(r.tau, tp + np.clip(0.0, s_lo, s_hi) * n, rtol=0, atol=1e-6)
+        else:
+            assert r.status == "infeasible"
+        assert np.all(np.abs(r.tau) <= lim + 1e-12)
+    assert sum(ctl.statuses.values()) == len(res.t)
 
 
 def test_controllers_refuse_a_reference_at_the_workspace_boundary(robot):

@@ -26,11 +26,12 @@ from controllers import (
     DistributionResult,
     FeedForwardEquation,
     MotorFailure,
+    Status,
     compare_distributions,
     make_distribution,
 )
-from controllers.explicit import minmax_on_line
-from gpm.board import TABLE2, Board
+from controllers.solution_line import minmax as minmax_on_line
+from gpm import TABLE2, Board
 
 P0 = gpm.GPM2002
 ROBOT = gpm.Robot()
@@ -39,7 +40,7 @@ K = 1481.6  # Table 2
 LIMIT = 32767.0 / K  # the default limit [N m]
 S = {name: make_distribution(name, ROBOT) for name in STRATEGIES}
 WIDE = {name: make_distribution(name, ROBOT, limit=1e3) for name in STRATEGIES}  # limits never active
-SOLVER = make_distribution("qp", ROBOT, limit=1e3, screen=False)  # proxsuite at every sample
+SOLVER = make_distribution("qp", ROBOT, limit=1e3, solver="proxsuite")  # proxsuite at every sample
 
 
 @st.composite
@@ -180,8 +181,11 @@ def test_qp_with_active_limits_is_the_line_optimum(m, shrink, weights):
 
 @PROPERTY
 @given(motions(), st.floats(0.01, 0.3))
-def test_qp_infeasible_limits_give_status_and_least_squares_fallback(m, limit):
-    Ga, b, _, _, tp, n = truth(*m)
+def test_qp_infeasible_limits_give_status_and_nearest_torque_fallback(m, limit):
+    """No torque within the limits meets FF: the torque within them nearest to the solution line
+    (distance |(I - n n^T)(tau - tp)|, scipy's bounded least squares as the independent solver),
+    whose distance is the reported residual [N m]."""
+    _, _, _, _, tp, n = truth(*m)
     s_lo, s_hi = box_interval(tp, n, -limit, limit)
     res = make_distribution("qp", ROBOT, limit=limit)(*m)
     if s_lo <= s_hi:
@@ -189,10 +193,10 @@ def test_qp_infeasible_limits_give_status_and_least_squares_fallback(m, limit):
         return
     assert res.status == "infeasible"
     assert np.all(np.abs(res.tau) <= limit + 1e-12)
-    lsq = scipy.optimize.lsq_linear(Ga.T, b, bounds=(-limit, limit), method="bvls", tol=1e-14)
-    np.testing.assert_allclose(
-        np.linalg.norm(Ga.T @ res.tau - b), np.linalg.norm(Ga.T @ lsq.x - b), rtol=1e-6, atol=1e-9
-    )
+    across = np.eye(3) - np.outer(n, n)  # tp is orthogonal to n: across @ tp = tp
+    lsq = scipy.optimize.lsq_linear(across, tp, bounds=(-limit, limit), method="bvls", tol=1e-14)
+    np.testing.assert_allclose(res.residual, np.linalg.norm(across @ lsq.x - tp), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(res.residual, np.linalg.norm(across @ res.tau - tp), rtol=1e-12, atol=1e-15)
     assert res.residual > 0 and not res.feasible()
     with pytest.raises(gpm.InfeasibleError, match="infeasible"):
         res.check()
@@ -228,7 +232,7 @@ def test_failed_motor_at_a_two_chain_singularity_is_reported():
     for name in ("qp", "minmax"):
         res = make_distribution(name, ROBOT, failure=MotorFailure(2, 0.0)).solve(eq, 0.0)
         assert res.status == "singular" and res.tau[2] == 0.0
-        # with tau_3 = 0 no torque yields the y force: least squares keeps x exact, y missing
+        # with tau_3 = 0 no torque yields the y force: the nearest torque keeps x exact, y missing
         np.testing.assert_allclose(Ga.T @ res.tau, [3.0, 0.0], atol=1e-6)
         assert not res.feasible()
 
@@ -476,8 +480,8 @@ def test_minmax_raw_paper_torque_can_have_the_lower_peak():
     peak (so minmax <= paper holds only against exact torques; ~1/3 of random motions)."""
     jt = ROBOT.joint_trajectory([[0.2, 0.25]], [[0.0, 0.5]], [[-10.0, 0.0]])
     m = (jt.theta[0], jt.dtheta[0], jt.ddtheta[0])
-    free = make_distribution("minmax", ROBOT, friction=gpm.board.Friction.none())(*m)
-    paper = make_distribution("paper", ROBOT, friction=gpm.board.Friction.none())(*m)
+    free = make_distribution("minmax", ROBOT, friction=gpm.Friction.none())(*m)
+    paper = make_distribution("paper", ROBOT, friction=gpm.Friction.none())(*m)
     assert np.abs(paper.tau).max() < np.abs(free.tau).max()
 
 
@@ -528,15 +532,25 @@ def test_compare_distributions_counts_limit_violations(line_truth):
 
 # ------------------------------------------------------------------ records and bad input
 def test_result_feasibility_check():
-    ok = DistributionResult(
-        np.array([1.0, 0, 0]), 0.0, np.zeros(3), "optimal", 0.0, 0.0, -np.ones(3), np.ones(3)
-    )
+    """A hand-made line: G_a rows (1, 0), (0, 1), (1, 1), so n = (1, 1, -1) / sqrt 3; tau_p = (1, 0, 1)
+    is orthogonal to n and b = G_a^T tau_p = (2, 1)."""
+    Ga = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    n = np.array([1.0, 1.0, -1.0]) / np.sqrt(3.0)
+    tp = np.array([1.0, 0.0, 1.0])
+    eq = FeedForwardEquation(Ga, Ga.T @ tp, n, np.zeros(6), np.zeros(3), tp)
+    ok = DistributionResult(tp + 0.5 * n, Status.OPTIMAL, 0.0, -2 * np.ones(3), 2 * np.ones(3), eq)
     assert ok.feasible() and ok.check() is ok
-    out = ok._replace(tau=np.array([1.5, 0, 0]))
+    assert ok.residual < 1e-15 and ok.internal == pytest.approx(0.5, rel=1e-15)
+    np.testing.assert_array_equal(ok.active, [0, 0, 0])
+    out = ok._replace(tau=np.array([2.5, 0.0, 0.0]))  # beyond the upper bound of motor 1
     assert not out.feasible()
-    with pytest.raises(gpm.InfeasibleError):
+    np.testing.assert_array_equal(out.active, [1, 0, 0])
+    with pytest.raises(gpm.InfeasibleError) as info:
         out.check()
-    assert not ok._replace(residual=1e-3).feasible()
+    assert info.value.result is out
+    off = ok._replace(tau=tp + np.array([1e-3, -1e-3, 0.0]))  # across the line (orthogonal to n)
+    np.testing.assert_allclose(off.residual, np.sqrt(2.0) * 1e-3, rtol=1e-12)
+    assert not off.feasible()
 
 
 def test_bad_input_is_named():
@@ -546,10 +560,8 @@ def test_bad_input_is_named():
         make_distribution("qp", ROBOT, limit=-1.0)
     with pytest.raises(gpm.InputError, match=r"strategy 'pinv' does not model a failed motor; use qp"):
         make_distribution("pinv", ROBOT, failure=MotorFailure(0, 0.0))
-    with pytest.raises(
-        gpm.InputError, match=r"failure=MotorFailure\(motor=3, time=0\.0\): motor must be 0, 1 or 2"
-    ):
-        make_distribution("qp", ROBOT, failure=MotorFailure(3, 0.0))
+    with pytest.raises(gpm.InputError, match=r"failure motor=3 must be 0, 1 or 2"):
+        MotorFailure(3, 0.0)
     with pytest.raises(gpm.InputError, match=r"weights=\(1\.0, -1\.0, 1\.0\) must be 3 positive values"):
         make_distribution("qp", ROBOT, weights=(1.0, -1.0, 1.0))
     with pytest.raises(gpm.InputError, match=r"margin=-1\.0 N m must be finite and >= 0"):
@@ -558,18 +570,26 @@ def test_bad_input_is_named():
         make_distribution("preload", ROBOT, min_null=0.0)
     with pytest.raises(gpm.InputError, match=r"rate_limit=0\.0 N m/s must be finite and > 0"):
         make_distribution("qp", ROBOT, rate_limit=0.0)
-    with pytest.raises(gpm.InputError, match=r"singular_tol=1\.5 must be a \|n_j\| threshold in \[0, 1\)"):
+    with pytest.raises(
+        gpm.InputError, match=r"singular_tol=1\.5 must be in \[0, 1\) \(a \|n_j\| threshold\)"
+    ):
         make_distribution("qp", ROBOT, singular_tol=1.5)
     theta = cf.ik(P0, np.array([0.2165, 0.25]))
     with pytest.raises(gpm.InputError, match=r"dtheta contains NaN or inf \(first at index \(0,\)\)"):
         S["qp"](theta, np.full(6, np.nan), np.zeros(6))
     with pytest.raises(gpm.InputError, match=r"theta must have shape \(6,\), got \(3,\)"):
         S["qp"](theta[:3], np.zeros(6), np.zeros(6))
-    stretched = np.array([0.3, 0.0, 0.0, 0.3, 0.0, 0.0])  # chain 1 straight: singular
+    stretched = cf.ik(P0, np.array([0.0, 0.25]) + np.array([P0.reach, 0.0]))  # chain 1 straight, loops closed
     with pytest.raises(
         gpm.SingularityError, match=r"chain 1 is at an inverse singularity .*\|sin\(tb1 - ta1\)\|=0 < tol"
     ):
         S["qp"](stretched, np.zeros(6), np.zeros(6))
+    off = theta + np.array([0.0, 0.0, 0.0, 0.3, 0.0, 0.0])  # tb1 moved alone: O_1 moves by l de(tb1)
+    move = P0.length * np.array([np.cos(off[3]) - np.cos(theta[3]), np.sin(off[3]) - np.sin(theta[3])])
+    with pytest.raises(
+        gpm.InputError, match=rf"does not close the loops: \|H\|={np.abs(move).max():.3g} m > 1e-05"
+    ):
+        S["qp"](off, np.zeros(6), np.zeros(6))
 
 
 def test_friction_default_is_table2():

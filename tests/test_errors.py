@@ -102,15 +102,15 @@ BAD_CALLS = [
     ("forward_dynamics", (TH, Z6, Z6), r"tau_a must have shape \(3,\), got \(6,\)"),
     ("forward_dynamics", (TH, Z6, [0, math.inf, 0]), r"tau_a contains NaN or inf \(first at index \(1,\)\)"),
     ("forward_dynamics", (TH, np.zeros(2), np.zeros(3)), r"dtheta must have shape \(6,\)"),
-    ("forward_kinematics", (np.zeros(6),), r"theta_a must have shape \(3,\), got \(6,\)"),
+    ("forward_kinematics", (np.zeros(6),), r"theta_a must have shape \(3,\) or \(N, 3\), got \(6,\)"),
     ("forward_kinematics", ([0.0, math.nan, 0.0],), r"theta_a contains NaN or inf"),
     ("velocity_map", (np.zeros(3),), r"theta must have shape \(6,\)"),
     ("singularity", ([math.inf] * 6,), r"theta contains NaN or inf"),
     ("end_effector", (np.zeros(2),), r"theta must have shape \(6,\)"),
     ("to_q", (np.zeros(3),), r"theta must have shape \(6,\)"),
     ("from_q", ([math.nan] * 6,), r"q contains NaN or inf"),
-    ("tau_to_pin", (np.zeros(3),), r"tau must have shape \(6,\), got \(3,\)"),
-    ("tau_from_pin", (np.zeros(3),), r"tau_q must have shape \(6,\), got \(3,\)"),
+    ("tau_to_pin", (np.zeros(3),), r"tau must have shape \(6,\) or \(N, 6\), got \(3,\)"),
+    ("tau_from_pin", (np.zeros(3),), r"tau_q must have shape \(6,\) or \(N, 6\), got \(3,\)"),
     ("joint_trajectory", (np.zeros((2, 2)), np.zeros((3, 2)), np.zeros((2, 2))), r"equal shapes"),
     ("joint_trajectory", ([GOOD_P], [(0.0, math.nan)], [(0.0, 0.0)]), r"dp contains NaN or inf"),
     ("joint_trajectory", ([GOOD_P], [(0.0, 0.0)], [(0.0, 0.0, 0.0)]), r"ddp must have shape"),
@@ -139,7 +139,7 @@ def test_bad_arguments_raise_input_error(robot, method, args, match):
         ({"modes": (1, 1, 1, 1)}, r"modes must be three values"),
         ({"modes": (1.0, -1.0, math.nan)}, r"modes must be three values"),
         ({"params": "GPM2002"}, r"params must be a gpm.RobotParams, got str"),
-        ({"singular_tol": -1e-3}, r"singular_tol=-0\.001 must be a \|sin\| threshold in \[0, 1\)"),
+        ({"singular_tol": -1e-3}, r"singular_tol=-0\.001 must be in \[0, 1\) \(a \|sin\| threshold\)"),
         ({"singular_tol": math.nan}, r"singular_tol=nan must be"),
     ],
 )
@@ -152,12 +152,13 @@ def test_bad_robot_construction(kwargs, match):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"mass": -1.0}, r"link mass=-1\.0 kg must be > 0"),
-        ({"mass": 0.0}, r"link mass=0\.0 kg must be > 0"),
-        ({"inertia": 0.0}, r"link inertia=0\.0 kg m\^2 must be > 0"),
-        ({"inertia": -0.01}, r"link inertia=-0\.01 kg m\^2 must be > 0"),
-        ({"com": math.nan}, r"link com=nan must be finite"),
-        ({"mass": math.inf}, r"link mass=inf must be finite"),
+        ({"mass": -1.0}, r"link mass=-1\.0 kg must be finite and > 0"),
+        ({"mass": 0.0}, r"link mass=0\.0 kg must be finite and > 0"),
+        ({"inertia": 0.0}, r"link inertia=0\.0 kg m\^2 must be finite and > 0"),
+        ({"inertia": -0.01}, r"link inertia=-0\.01 kg m\^2 must be finite and > 0"),
+        ({"com": math.nan}, r"link com=nan m must be finite"),
+        ({"mass": math.inf}, r"link mass=inf kg must be finite"),
+        ({"mass": "1.0"}, r"link mass must be a number \[kg\], got '1\.0' \(str\)"),
     ],
 )
 def test_bad_link_params(kwargs, match):
@@ -202,10 +203,14 @@ def test_singular_poses_raise_singularity_error(robot):
         robot.velocity_map(theta)
     # Two stretched chains whose links are not collinear: A keeps rank 4, dynamics well-posed.
     assert np.all(np.isfinite(robot.forward_dynamics(theta, np.zeros(6), np.zeros(3))))
-    # Chain 1 stretched along x and chain 2 folded along x: both images are the y axis, so
-    # A = [[J1, -J2, 0], [J1, 0, -J3]] has rank 3 and the constraint force is not unique.
-    collinear = np.array([0.0, 0.0, 1.0, 0.0, np.pi, 2.0])
+    # A geometry where chains 1 and 2 can both be stretched along x toward one point: both images
+    # are the y axis, so A = [[J1, -J2, 0], [J1, 0, -J3]] has rank 3 and the constraint force is
+    # not unique (not reachable with the GPM2002's bases, |A1 A2| = 0.5 m < 4 l).
+    l = P0.length
+    wide = gpm.Robot(gpm.RobotParams(base=((0.0, 0.0), (4 * l, 0.0), (2 * l, 0.3)), length=l))
+    collinear = wide.inverse_kinematics([2 * l, 0.0])
+    np.testing.assert_allclose(np.abs(np.sin(collinear[3:5] - collinear[:2])), 0.0, atol=1e-6)
     with pytest.raises(gpm.SingularityError, match=r"chains \[1, 2\] are singular .* loses rank"):
-        robot.forward_dynamics(collinear, np.zeros(6), np.zeros(3))
+        wide.forward_dynamics(collinear, np.zeros(6), np.zeros(3))
     with pytest.raises(gpm.SingularityError, match=r"chain 1 is at an inverse singularity"):
         robot.joint_trajectory([GOOD_P, p], np.zeros((2, 2)), np.zeros((2, 2)))

@@ -18,15 +18,16 @@ import numpy as np
 import pytest
 
 import gpm
-from gpm.board import K_TABLE2, TABLE2, Board
+from gpm import TABLE2, Board
+from gpm.units import K_TABLE2
 from identification import inertial
 from identification.excitation import excitation_trajectory
-from identification.experiment import IdentificationReport, identify
-from identification.full import full_equations, identify_full
-from identification.measured import identify_log
-from identification.paper import identify_paper, paper_equations
+from identification.full_method import full_equations, identify_full
+from identification.measured_log import identify_log
+from identification.paper_method import identify_paper, paper_equations
 from identification.runlog import RunLog
 from identification.samples import from_log, from_simulation
+from identification.simulated_run import IdentificationReport, identify
 
 P0 = gpm.GPM2002
 TRUTH = {
@@ -39,7 +40,7 @@ P_TRUE = np.array([K_TABLE2, 1425.5, 2363.1, 1947.0, 625.4, -923.6, 392.6, -567.
 
 
 class FeedForwardPD:
-    """PD (SI gains: the paper's Kp, Kd of section 5 through gpm.board) plus least-norm feed-forward."""
+    """PD (SI gains: the paper's Kp, Kd of section 5 through gpm.units) plus least-norm feed-forward."""
 
     def __init__(self, trajectory: gpm.Trajectory, robot: gpm.Robot, board: Board | None = None) -> None:
         board = Board() if board is None else board

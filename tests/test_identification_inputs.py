@@ -14,9 +14,9 @@ import pytest
 
 import gpm
 from identification import excitation as exc
-from identification.full import identify_full
+from identification.full_method import identify_full
 from identification.lstsq import IdentificationWarning
-from identification.paper import identify_paper
+from identification.paper_method import identify_paper
 from identification.runlog import CSV_HEADER, RunLog
 from identification.samples import Samples, from_log
 from identification.stacking import DEFAULT_VELOCITY_THRESHOLD, MEASURED_VELOCITY_THRESHOLD
@@ -241,7 +241,7 @@ def test_cached_excitation_is_feasible_and_better_conditioned_than_the_circle(ro
     check = exc.check_path(robot, traj.p, traj.dp, traj.ddp, limits)
     assert check.feasible
     assert check.max_speed <= limits.max_speed and check.min_chain_sine >= limits.min_chain_sine
-    gpm.trajectories.check_workspace(robot, traj, min_sine=limits.min_chain_sine)
+    gpm.check_workspace(robot, traj, min_sine=limits.min_chain_sine)
     circle = exc.condition_numbers(robot, gpm.preset("circle-0.2"))
     fourier = exc.condition_numbers(robot, traj)
     assert fourier["paper"] < circle["paper"] and fourier["full"] < circle["full"] / 5

@@ -13,7 +13,7 @@ import pytest
 
 import gpm
 from identification.lstsq import solve
-from identification.paper import identify_paper, paper_regressor
+from identification.paper_method import identify_paper, paper_regressor
 from identification.samples import Samples
 
 NAMES = ("a", "b", "c", "d", "e")
@@ -131,7 +131,7 @@ def paper_samples(robot) -> Samples:
     G = np.array([robot.velocity_map(q) for q in th])
     # commands realizing k D + f with the least-norm share (eq 24), plus noise
     tau = np.array([g[:3] @ np.linalg.solve(g[:3].T @ g[:3], g.T @ d) for g, d in zip(G, D, strict=True)])
-    u = gpm.board.K_TABLE2 * tau + gpm.TABLE2.command(dth[:, :3])
+    u = gpm.units.K_TABLE2 * tau + gpm.TABLE2.command(dth[:, :3])
     u += np.random.default_rng(5).normal(0.0, 20.0, u.shape)
     return Samples(np.arange(n) * 0.002, th, dth, ddth, u)
 

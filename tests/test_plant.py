@@ -11,8 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import gpm
-from gpm.board import TABLE2, Board, Friction
-from gpm.plant import PlantParams
+from gpm import TABLE2, Board, Friction, PlantParams
 
 K = 1481.6  # Table 2 [counts/(N m)]
 FV = np.array([1425.5, 2363.1, 1947.0])  # Table 2 rows, restated
@@ -83,8 +82,8 @@ def test_quantize_is_a_mid_tread_quantizer() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"board": 1481.6}, r"board must be a gpm.board.Board, got float"),
-        ({"friction": (1, 2, 3)}, r"friction must be a gpm.board.Friction, got tuple"),
+        ({"board": 1481.6}, r"board must be a gpm.Board, got float"),
+        ({"friction": (1, 2, 3)}, r"friction must be a gpm.Friction, got tuple"),
         (
             {"passive_viscous": (0.0, -1.0, 0.0)},
             r"passive_viscous=\(0\.0, -1\.0, 0\.0\) must be 3 finite values >= 0",

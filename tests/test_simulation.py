@@ -19,11 +19,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import gpm
+from gpm import TABLE2, Friction, PlantParams, SimulationResult, Trajectory, preset, scaled_friction, simulate
 from gpm import kinematics as kin
-from gpm.board import TABLE2, Friction, scaled_friction
-from gpm.plant import PlantParams
-from gpm.simulation import SimulationResult, simulate
-from gpm.trajectories import Trajectory, preset
 
 K = 1481.6  # Table 2: counts per N m
 T = 0.002  # control period [s]
@@ -269,6 +266,9 @@ def test_friction_matches_the_closed_form(robot: gpm.Robot, case: str) -> None:
     np.testing.assert_allclose(res.friction, recorded, rtol=0, atol=1e-15)
     euler = simulate(robot, sine_commands, 0.5, theta0=theta0, plant=PlantParams(**ideal))
     assert np.max(np.abs(euler.theta - ref)) < 0.05 * effect
+    # the Euler plant's friction at each period's start, against eq 23 by hand (every joint, the band)
+    recorded = [f(d)[:3] for d in euler.dtheta] if case == "table2" else 0.0
+    np.testing.assert_allclose(euler.friction, recorded, rtol=0, atol=1e-15)
 
 
 # ---------------------------------------------------------------------------- zero-order hold

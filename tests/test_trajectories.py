@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -16,7 +17,7 @@ PAPER_LINE = (np.array([0.150, 0.300]), np.array([0.300, 0.150]))
 CENTRE = np.array([0.2165, 0.250])
 
 
-def central_differences(traj: tj.Trajectory) -> tuple[np.ndarray, np.ndarray]:
+def central_differences(traj: gpm.Trajectory) -> tuple[np.ndarray, np.ndarray]:
     """(p[k+1] - p[k-1]) / 2h and (p[k+1] - 2 p[k] + p[k-1]) / h^2 at the interior samples."""
     h = traj.period
     p = traj.p
@@ -173,7 +174,7 @@ def test_presets_are_the_papers_four_experiments(robot: gpm.Robot) -> None:
         assert traj.period == pytest.approx(0.002)
         assert lo < traj.duration < hi, name  # the paper's figure axes (module docstring)
         assert traj.speed.max() == pytest.approx(float(name.split("-")[1]), rel=1e-12)
-        tj.check_workspace(robot, traj)
+        gpm.check_workspace(robot, traj)
     assert tj.preset("line-0.5", period=0.001).period == pytest.approx(0.001)
 
 
@@ -202,12 +203,12 @@ def test_joints_through_the_robot(robot: gpm.Robot) -> None:
 @pytest.mark.parametrize("generated", [True, False])
 def test_sample_on_grid_between_and_outside(generated: bool) -> None:
     """Between samples, against the exact samples of a finer grid: the generator's own trajectory
-    is exact (1e-15), a hand-made copy (``_replace``) interpolates within the stated error."""
+    is exact (1e-15), a copy of its samples alone (``detached``) interpolates within the stated error."""
     traj = tj.circle(speed=0.5, laps=1.0, ramp=0.1, period=0.002)
     fine = tj.circle(speed=0.5, laps=1.0, ramp=0.1, period=0.001)
     if not generated:
-        traj = traj._replace()
-        assert not hasattr(traj, "evaluate")
+        traj = traj.detached()
+        assert traj.evaluate is None
     p, dp, ddp = traj.sample(traj.t[7])
     np.testing.assert_array_equal(p, traj.p[7])
     np.testing.assert_array_equal(ddp, traj.ddp[7])
@@ -273,7 +274,7 @@ def test_line_sample_is_exact_across_the_t_curve_switches() -> None:
     np.testing.assert_allclose(dp, ds[:, None] * u, rtol=0, atol=1e-15)
     np.testing.assert_allclose(ddp, dds[:, None] * u, rtol=0, atol=1e-12)
     # the interpolating copy blends ddp linearly across the switch at t_a + t_c (between samples)
-    _, _, blended = traj._replace().sample(t)
+    _, _, blended = traj.detached().sample(t)
     assert np.max(np.abs(blended - dds[:, None] * u)) > 1.0
 
 
@@ -281,19 +282,21 @@ def test_line_sample_is_exact_across_the_t_curve_switches() -> None:
 def test_check_workspace_refuses_unreachable_and_boundary(robot: gpm.Robot) -> None:
     far = tj.line(start=(0.2, 0.25), end=(0.6, 0.25), vmax=0.5, amax=10.0)
     with pytest.raises(gpm.WorkspaceError, match=r"leaves the workspace at sample \d+ .*A1"):
-        tj.check_workspace(robot, far)
+        gpm.check_workspace(robot, far)
     with pytest.raises(gpm.WorkspaceError, match=r"leaves the workspace at sample \d+ .*A1"):
         far.joints(robot)  # refused before any joint reference (so any run) exists
     # d1 = 0.4875 m < 2 l = 0.488 m: reachable, but |sin(tb1 - ta1)| = sin(2 arccos(d1 / 2l)) = 0.09
     edge = tj.line(start=(0.40, 0.25), end=(0.4875, 0.25), vmax=0.1, amax=1.0)
     with pytest.raises(gpm.WorkspaceError, match=r"boundary .* chain 1 is nearly stretched"):
-        tj.check_workspace(robot, edge)
+        gpm.check_workspace(robot, edge)
     with pytest.raises(gpm.WorkspaceError, match=r"chain 1 is nearly stretched"):
         edge.joints(robot)
     assert edge.joints(robot, min_sine=0.05).theta.shape == (edge.n_samples, 6)
-    broken = tj.preset("line-0.2")._replace(p=np.full((3, 2), np.nan))
+    line = tj.preset("line-0.2")
     with pytest.raises(gpm.InputError, match="trajectory p must have shape"):
-        tj.check_workspace(robot, broken)
+        gpm.Trajectory(line.t, np.full((3, 2), np.nan), line.dp, line.ddp)
+    with pytest.raises(gpm.InputError, match="trajectory p contains NaN"):
+        dataclasses.replace(line, p=np.full_like(line.p, np.nan))
 
 
 @pytest.mark.parametrize(

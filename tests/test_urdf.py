@@ -12,7 +12,7 @@ from conftest import PROPERTY, active_torques, ee_velocities, joint_velocities, 
 from hypothesis import given
 
 import gpm
-from gpm.urdf import default_urdf_path
+from gpm.urdf import urdf_path
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -37,7 +37,7 @@ def test_committed_urdf_is_what_write_urdf_writes():
     committed = (REPO / "urdf" / "gpm2002.urdf").read_text()
     assert committed == gpm.write_urdf()
     assert committed == gpm.write_urdf(gpm.GPM2002)
-    assert default_urdf_path().read_text() == committed
+    assert urdf_path().read_text() == committed
 
 
 def _xyz(elem: ET.Element) -> tuple[float, ...]:

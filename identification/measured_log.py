@@ -2,10 +2,10 @@
 
 :func:`identify_log` prepares the log as :func:`identification.samples.from_log` does (zero-phase
 low-pass, differentiation, half-sample command delay; optionally dropping saturated samples) and
-runs :func:`identification.paper.identify_paper` and :func:`identification.full.identify_full`
+runs :func:`identification.paper_method.identify_paper` and :func:`identification.full_method.identify_full`
 with their defaults for measured samples (velocity threshold
 :data:`~identification.stacking.MEASURED_VELOCITY_THRESHOLD`, Newey-West standard deviations), the
-same settings as the simulated run of :func:`identification.experiment.identify`.
+same settings as the simulated run of :func:`identification.simulated_run.identify`.
 """
 
 from __future__ import annotations
@@ -13,11 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from gpm.errors import InputError
-from gpm.robot import Robot
-from identification.full import FullResult, identify_full
-from identification.paper import PaperResult, identify_paper
-from identification.report import full_record, paper_record
+from gpm import InputError, Robot
+from identification.full_method import FullResult, identify_full
+from identification.paper_method import PaperResult, identify_paper
+from identification.records import full_record, paper_record
 from identification.runlog import RunLog
 from identification.samples import DEFAULT_CUTOFF, from_log
 

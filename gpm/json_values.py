@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from enum import Enum
 from typing import Any
 
 import numpy as np
@@ -15,6 +16,8 @@ def jsonable(x: Any) -> Any:
     Raises:
         TypeError: an object that has no JSON form (named).
     """
+    if isinstance(x, Enum):
+        return jsonable(x.value)
     if isinstance(x, dict):
         return {str(k): jsonable(v) for k, v in x.items()}
     if isinstance(x, list | tuple):

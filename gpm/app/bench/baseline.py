@@ -20,8 +20,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from gpm.board import TABLE2, Board, Friction
-from gpm.params import GPM2002, RobotParams
+from gpm import GPM2002, TABLE2, Board, Friction, RobotParams
 
 
 class ClosedFormModel:

@@ -7,9 +7,8 @@
 - :func:`distribute`: the distribution comparison of :func:`controllers.compare_distributions` on
   a named trajectory with the nominal model;
 - :func:`motor_failures`: ``apd-qp`` with each motor failing in turn;
-- :func:`write_figures` (from :mod:`controllers.plots`): PNG figures of the X and Y tracking
-  errors (Figs. 5-8) and of the torques;
-- :func:`controllers.reproduce.reproduce`: all of it, as ``gpm reproduce`` runs it.
+- the figures of :mod:`gpm.app.figures` and :func:`gpm.app.reproduction.reproduce`, all of it as
+  ``gpm reproduce`` runs it.
 
 Truth and nominal model. The plant is ``truth`` (default ``gpm.Robot()``: geometry and Table 1)
 with ``gpm.PlantParams`` (default: Table 2 friction, 16-bit commands, 17-bit encoders). The
@@ -26,32 +25,21 @@ from typing import Any
 
 import numpy as np
 
-from controllers.compare import Comparison, compare_distributions
-from controllers.distribution import STRATEGIES, MotorFailure
-from controllers.nominal import NOMINAL, PERFECT, NominalModel
-from controllers.pd import PAPER_GAINS, PD, AugmentedPD, PDGains
-from controllers.plots import write_figures
-from controllers.run import TrackingRun
-from gpm import Robot, Trajectory, simulate
-from gpm.errors import InputError
-from gpm.plant import PlantParams
-from gpm.trajectories import PRESETS, preset
-
-__all__ = [
-    "CONTROLLERS",
-    "EXPERIMENTS",
-    "NOMINAL",
-    "PAPER_RMSE_MM",
-    "PERFECT",
-    "NominalModel",
-    "TrackingRun",
-    "distribute",
-    "motor_failures",
-    "reproduce_tracking",
-    "track",
-    "tracking_table",
-    "write_figures",
-]
+from controllers import (
+    NOMINAL,
+    PAPER_GAINS,
+    PD,
+    STRATEGIES,
+    AugmentedPD,
+    Comparison,
+    MotorFailure,
+    NominalModel,
+    PDGains,
+    compare_distributions,
+    make_distribution,
+)
+from gpm import PRESETS, InputError, PlantParams, Robot, Trajectory, preset, simulate
+from gpm.app.tracking_run import TrackingRun
 
 EXPERIMENTS = ("line-0.2", "line-0.5", "circle-0.2", "circle-0.5")
 """The four experiments of section 5.3 (:data:`gpm.trajectories.PRESETS`)."""
@@ -78,7 +66,11 @@ def _describe(trajectory: str | Trajectory) -> tuple[str, Trajectory, str, float
         return trajectory, preset(trajectory), shape, float(speed)
     if isinstance(trajectory, Trajectory):
         return "custom", trajectory, "custom", None
-    raise InputError(f"trajectory must be one of {sorted(PRESETS)} or a Trajectory, got {trajectory!r}")
+    raise InputError(
+        f"trajectory must be one of {sorted(PRESETS)} or a Trajectory, got {trajectory!r}",
+        name="trajectory",
+        value=trajectory,
+    )
 
 
 def _strategy(controller: str) -> str | None:
@@ -88,7 +80,9 @@ def _strategy(controller: str) -> str | None:
     head, _, name = controller.partition("-")
     if head != "apd" or name not in STRATEGIES:
         valid = ", ".join(["pd", "apd"] + [f"apd-{s}" for s in STRATEGIES])
-        raise InputError(f"unknown controller {controller!r}; valid: {valid}")
+        raise InputError(
+            f"unknown controller {controller!r}; valid: {valid}", name="controller", value=controller
+        )
     return name
 
 
@@ -127,16 +121,21 @@ def track(
     truth = Robot() if truth is None else truth
     plant = PlantParams() if plant is None else plant
     if failure is not None and strategy is None:
-        raise InputError(f"a failed motor needs an apd-<strategy> controller, not {controller!r}")
+        raise InputError(
+            f"a failed motor needs an apd-<strategy> controller, not {controller!r}",
+            name="controller",
+            value=controller,
+        )
     robot = nominal.robot(truth)
     friction = nominal.friction_of(plant.friction)
     if controller == "pd":
         ctl: PD = PD(ref, robot, plant.board, gains)
     else:
-        opts: dict[str, Any] = {} if failure is None else {"failure": failure}
+        dist = None
         if strategy is not None:
-            opts["limit"] = plant.torque_limit
-        ctl = AugmentedPD(ref, robot, plant.board, friction, gains, strategy, lead=lead, **opts)
+            limit = plant.torque_limit
+            dist = make_distribution(strategy, robot, plant.board, friction, limit=limit, failure=failure)
+        ctl = AugmentedPD(ref, robot, plant.board, friction, gains, dist, lead=lead)
     theta0 = truth.inverse_kinematics(ref.p[0])
     dtheta0 = truth.velocity_map(theta0) @ ref.dp[0]
     t0 = time.perf_counter()

@@ -1,4 +1,4 @@
-"""The record of one closed-loop tracking run (:func:`controllers.experiments.track`)."""
+"""The record of one closed-loop tracking run (:func:`gpm.app.experiments.track`)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from controllers.distribution import MotorFailure
-from controllers.nominal import NominalModel
+from controllers import MotorFailure, NominalModel
 from gpm import SimulationResult, Trajectory
 
 

@@ -12,12 +12,20 @@ from typing import Any
 
 import numpy as np
 
-from controllers.compare import Comparison
+from controllers import Comparison
+from gpm import DependencyError
 
 
 def _figure(rows: int, height: float) -> Any:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ModuleNotFoundError as exc:
+        raise DependencyError(
+            'figures need matplotlib: pip install "gpm[plots]" (or run without figures)',
+            package="matplotlib",
+            extra="plots",
+        ) from exc
 
     fig = Figure(figsize=(8.0, height * rows), layout="constrained")
     FigureCanvasAgg(fig)
@@ -113,7 +121,7 @@ def write_figures(
     """PNG figures of tracking runs and distribution comparisons into ``out_dir`` (created).
 
     Per trajectory of ``runs`` (records with ``preset``, ``controller``, ``result`` and
-    ``reference``, e.g. :class:`controllers.experiments.TrackingRun`): ``tracking-<preset>.png``,
+    ``reference``, e.g. :class:`gpm.app.tracking_run.TrackingRun`): ``tracking-<preset>.png``,
     the X and Y errors of every controller against time (the paper's Figs. 5-8), and
     ``torques-<preset>.png``, the motor torques applied in each run. Per comparison:
     ``distribution-<trajectory>.png`` (:func:`plot_torques`).

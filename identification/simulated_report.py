@@ -1,6 +1,6 @@
 """The record of a simulated identification run: both methods against the plant's truth.
 
-:class:`IdentificationReport` is what :func:`identification.experiment.identify` returns; its
+:class:`IdentificationReport` is what :func:`identification.simulated_run.identify` returns; its
 :meth:`~IdentificationReport.as_dict` is the JSON of ``gpm identify``. Board units as in Table 2
 (velocity in rad/s, :mod:`gpm.board`). Standard deviations are Newey-West's (correlated residuals,
 :mod:`identification.hac`); ``z`` entries are (estimate - truth) / std, which also show systematic
@@ -15,58 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from gpm.board import Friction
-from identification.full import FullResult
-from identification.paper import PaperResult, std_kind
-
-
-def _friction(fv: np.ndarray, up: np.ndarray, lo: np.ndarray) -> dict[str, list[float]]:
-    """Eq 23's parameters in board units from fv and the rows d + fs, d - fs of Table 2."""
-    fv, up, lo = (np.asarray(x, dtype=float) for x in (fv, up, lo))
-    return {
-        "fv": fv.tolist(),
-        "fs": (0.5 * (up - lo)).tolist(),
-        "d": (0.5 * (up + lo)).tolist(),
-        "d_plus_fs": up.tolist(),
-        "d_minus_fs": lo.tolist(),
-    }
-
-
-def paper_record(p: PaperResult) -> dict[str, Any]:
-    """JSON-ready summary of the paper's method: estimate, deviations and their kind, fit figures."""
-    return {
-        "k": p.k,
-        **_friction(p.fv, p.d_plus_fs, p.d_minus_fs),
-        "std": {
-            "k": float(p.std[0]),
-            "fv": p.std[1:4].tolist(),
-            "fs": p.fs_std.tolist(),
-            "d": p.d_std.tolist(),
-        },
-        "std_kind": std_kind(p.lags),
-        "hac_lags": p.lags,
-        "white_std": {"k": float(p.white_std[0]), "fv": p.white_std[1:4].tolist()},
-        "condition_number": p.cond,
-        "residual_sigma": p.sigma,
-        "samples_used": p.n_samples,
-    }
-
-
-def full_record(fr: FullResult) -> dict[str, Any]:
-    """JSON-ready summary of the full method: k, friction, every estimate with its deviation."""
-    return {
-        "k": fr.k,
-        **_friction(fr.fv, fr.d_plus_fs, fr.d_minus_fs),
-        "k_std": fr.k_std,
-        "estimate": dict(zip(fr.names, fr.x.tolist(), strict=True)),
-        "std": dict(zip(fr.names, fr.std.tolist(), strict=True)),
-        "std_kind": std_kind(fr.lags),
-        "hac_lags": fr.lags,
-        "base_tolerance": fr.base.tol,
-        "condition_number": fr.cond,
-        "residual_sigma": fr.sigma,
-        "samples_used": fr.n_samples,
-    }
+from gpm import Friction
+from identification.full_method import FullResult
+from identification.paper_method import PaperResult
+from identification.records import friction_record, full_record, paper_record
 
 
 def _z(
@@ -131,9 +83,7 @@ class IdentificationReport:
 
     def _truth(self) -> dict[str, Any]:
         f = self.truth_friction
-        up = np.asarray(f.d) + np.asarray(f.fs)
-        lo = np.asarray(f.d) - np.asarray(f.fs)
-        return {"k": self.truth_k, **_friction(np.asarray(f.fv), up, lo)}
+        return {"k": self.truth_k, **friction_record(np.asarray(f.fv), f.d_plus_fs, f.d_minus_fs)}
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready record (floats, lists, strings): identified against true values, board units."""

@@ -22,9 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from gpm.board import Board, Friction
-from gpm.errors import InputError
-from gpm.robot import Robot
+from gpm import Board, Friction, InputError, Robot
+from gpm.friction import coulomb_from_rows, regressor
 from identification import projection, stacking
 from identification.lstsq import COND_LIMIT, COND_WARN
 from identification.prediction import Prediction, friction_counts, make_prediction
@@ -61,13 +60,16 @@ def left_factor(robot: Robot, theta: np.ndarray, rows: str) -> np.ndarray:
 def friction_regressor(Pa: np.ndarray, dta: np.ndarray) -> np.ndarray:
     """The nine friction columns of eq 27 (N, r, 9) from P's active block Pa (N, r, 3), dta (N, 3).
 
-    Order fv1..3, then d_k + fs_k, d_k - fs_k per joint k (eq 26).
+    Order fv1..3, then d_k + fs_k, d_k - fs_k per joint k (eq 26): P's column of joint k times
+    eq 23's linear form in (fv, d + fs, d - fs) (:func:`gpm.friction.regressor`: dta_k, [dta_k > 0],
+    [dta_k < 0], a half each at rest).
     """
     n, r, _ = Pa.shape
+    cols = regressor(dta)  # (N, 3, 3): per joint (v, c+, c-)
     out = np.empty((n, r, 9))
-    out[:, :, 0:3] = Pa * dta[:, None, :]
-    out[:, :, 3::2] = Pa * (dta > 0)[:, None, :]
-    out[:, :, 4::2] = Pa * (dta < 0)[:, None, :]
+    out[:, :, 0:3] = Pa * cols[:, None, :, 0]
+    out[:, :, 3::2] = Pa * cols[:, None, :, 1]
+    out[:, :, 4::2] = Pa * cols[:, None, :, 2]
     return out
 
 
@@ -155,12 +157,12 @@ class PaperResult:
     @property
     def fs(self) -> np.ndarray:
         """Coulomb friction fs_i = ((d+fs) - (d-fs)) / 2 (3,) [counts]."""
-        return 0.5 * (self.d_plus_fs - self.d_minus_fs)
+        return coulomb_from_rows(self.d_plus_fs, self.d_minus_fs)[0]
 
     @property
     def d(self) -> np.ndarray:
         """Zero drift d_i = ((d+fs) + (d-fs)) / 2 (3,) [counts]."""
-        return 0.5 * (self.d_plus_fs + self.d_minus_fs)
+        return coulomb_from_rows(self.d_plus_fs, self.d_minus_fs)[1]
 
     def _half_std(self, sign: float) -> np.ndarray:
         i, j = np.arange(4, 10, 2), np.arange(5, 10, 2)

@@ -12,11 +12,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gpm._json import jsonable
+from gpm.devices import saturate
+from gpm.json_values import jsonable
 from gpm.plant import PlantParams
 
 if TYPE_CHECKING:
-    from gpm.trajectories import Trajectory
+    from gpm.trajectory import Trajectory
 
 _ARRAYS = (
     "t",
@@ -72,11 +73,12 @@ class SimulationResult:
 
     @property
     def applied_command(self) -> np.ndarray:
-        """Commands the board output (N+1, 3) [counts]: clip(command, -limit, limit) with the
-        plant's ``command_limit`` (the DAC saturation), so that tau = applied_command / k
-        (eq 24). The last row (t_N) is computed but never applied (the run ends there)."""
+        """Commands the board output (N+1, 3) [counts]: the DAC saturation
+        (:func:`gpm.devices.saturate`) with the plant's ``command_limit``, so that
+        tau = applied_command / k (eq 24). The last row (t_N) is computed but never applied (the
+        run ends there)."""
         lim = self.plant.command_limit
-        out = np.clip(self.command, -lim, lim)
+        out = np.array([saturate(u, lim) for u in self.command.ravel().tolist()]).reshape(self.command.shape)
         out.flags.writeable = False
         return out
 

@@ -1,6 +1,6 @@
-"""The record of one benchmark run (:func:`benchmarks.suite.run`) and its table.
+"""The record of one benchmark run (:func:`gpm.app.bench.suite.run`) and its table.
 
-Times are medians over repetitions with the warm-up excluded (:mod:`benchmarks.suite`). The
+Times are medians over repetitions with the warm-up excluded (:mod:`gpm.app.bench.suite`). The
 targets are those of issue 6: an ``apd-qp`` control step under 50 us and at most twice the
 closed-form baseline; simulation at least 50 times faster than real time; identification from
 10 s of data under 1 s, and linear in the number of samples.
@@ -41,7 +41,7 @@ class BenchReport:
             the baseline.
         model_us: Library function name -> median call time (mass_matrix, coriolis_matrix,
             constraint_jacobian, forward_dynamics of ``gpm.Robot``).
-        model_baseline_us: The same of :class:`benchmarks.baseline.ClosedFormModel`.
+        model_baseline_us: The same of :class:`gpm.app.bench.baseline.ClosedFormModel`.
         control_step_solver_us: The apd-qp step with proxsuite called at every sample (``screen=False``).
         qp_warm_us: ``QPDistribution.solve`` (default settings) along the path, warm-started.
         qp_cold_us: The same after ``reset()`` at every sample (proxsuite ``init`` where it is called).

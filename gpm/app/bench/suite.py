@@ -4,9 +4,9 @@
 
 1. one control step of ``apd-qp`` (:class:`controllers.AugmentedPD` with the QP distribution:
    measured angles and the desired sample in, three commands out) beside the paper's augmented
-   PD in closed form (:class:`benchmarks.baseline.BaselineAPD`), and gpm's own eq 32 controller;
+   PD in closed form (:class:`gpm.app.bench.baseline.BaselineAPD`), and gpm's own eq 32 controller;
 2. ``mass_matrix``, ``coriolis_matrix``, ``constraint_jacobian`` and ``forward_dynamics`` of
-   :class:`gpm.Robot` beside :class:`benchmarks.baseline.ClosedFormModel`, at poses along the path;
+   :class:`gpm.Robot` beside :class:`gpm.app.bench.baseline.ClosedFormModel`, at poses along the path;
 3. ``QPDistribution.solve`` alone, warm-started along the path and cold (after ``reset()``), as
    configured by default (the closed-form screening of interior optima skips the solver where no
    bound can be active) and with ``screen=False`` (proxsuite at every sample), also in item 1;
@@ -41,13 +41,10 @@ import pinocchio as pin
 import proxsuite
 
 import gpm
-from benchmarks.baseline import BaselineAPD, ClosedFormModel
-from benchmarks.report import BenchReport
-from controllers import AugmentedPD, QPDistribution
-from identification.full import identify_full
-from identification.paper import identify_paper
-from identification.runlog import RunLog
-from identification.samples import from_log
+from controllers import AugmentedPD, QPDistribution, make_distribution
+from gpm.app.bench.baseline import BaselineAPD, ClosedFormModel
+from gpm.app.bench.report import BenchReport
+from identification import RunLog, from_log, identify_full, identify_paper
 
 Progress = Callable[[str], None]
 
@@ -120,8 +117,8 @@ def _measured_angles(theta_a: np.ndarray) -> np.ndarray:
 
 
 def _solver_qp(robot: gpm.Robot) -> QPDistribution:
-    """A QPDistribution that calls proxsuite at every sample (no closed-form screening)."""
-    return QPDistribution(robot, screen=False)
+    """A QPDistribution that calls proxsuite at every sample (``solver="proxsuite"``)."""
+    return QPDistribution(robot, solver="proxsuite")
 
 
 def _control_steps(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> dict[str, float]:
@@ -174,7 +171,7 @@ def _qp_solve(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> dict[str, 
     period = gpm.Board().period
     cases = {}
     for tag, dist in (("", QPDistribution(robot)), ("solver_", _solver_qp(robot))):
-        eqs = [dist.feedforward.equation(*row) for row in zip(jt.theta, jt.dtheta, jt.ddtheta, strict=True)]
+        eqs = dist.feedforward.equations(jt.theta, jt.dtheta, jt.ddtheta)
         warm = [lambda d=dist, e=e, t=k * period: d.solve(e, t) for k, e in enumerate(eqs)]
         cold = [lambda d=dist, e=e, t=k * period: (d.reset(), d.solve(e, t)) for k, e in enumerate(eqs)]
         cases[tag + "warm"] = Timed(warm, dist.reset)
@@ -185,7 +182,8 @@ def _qp_solve(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> dict[str, 
 def _simulate(robot: gpm.Robot, traj: gpm.Trajectory) -> gpm.SimulationResult:
     """Item 4's run: apd-qp on ``traj`` from rest on its first point (plant 0.5 ms, control 2 ms)."""
     plant = gpm.PlantParams(dt=0.5e-3)
-    ctl = AugmentedPD(traj, robot, plant.board, distribution="qp", limit=plant.torque_limit)
+    qp = make_distribution("qp", robot, plant.board, limit=plant.torque_limit)
+    ctl = AugmentedPD(traj, robot, plant.board, distribution=qp)
     return gpm.simulate(robot, ctl, traj.duration, p0=traj.p[0], plant=plant)
 
 

@@ -6,8 +6,8 @@ optimized excitation (:data:`identification.excitation.EXCITATION`) with a contr
 caller (identification never imports :mod:`controllers`), keeps what the real robot logs
 (:class:`~identification.runlog.RunLog`), and identifies
 
-- the paper's ten parameters of eq 26 (:func:`identification.paper.identify_paper`), and
-- the base inertial parameters with friction (:func:`identification.full.identify_full`),
+- the paper's ten parameters of eq 26 (:func:`identification.paper_method.identify_paper`), and
+- the base inertial parameters with friction (:func:`identification.full_method.identify_full`),
 
 against the truth the plant used. Board units as in Table 2 (velocity in rad/s, :mod:`gpm.board`).
 
@@ -16,7 +16,7 @@ zero-phase 4th-order Butterworth at :data:`CUTOFF` Hz, central differences, comm
 sample (zero-order hold) and filtered alike; the identification then leaves out samples with some
 |dta_i| <= :data:`~identification.stacking.MEASURED_VELOCITY_THRESHOLD` (the default for measured
 samples). ``exact=True`` uses the simulator's true states instead
-(:func:`identification.samples.from_simulation`). The record is :mod:`identification.report`'s.
+(:func:`identification.samples.from_simulation`). The record is :mod:`identification.simulated_report`'s.
 """
 
 from __future__ import annotations
@@ -25,18 +25,14 @@ import time
 from collections.abc import Callable
 from types import MappingProxyType
 
-from gpm.errors import InputError
-from gpm.plant import PlantParams
-from gpm.robot import Robot
-from gpm.simulation import Controller, simulate
-from gpm.trajectories import Trajectory, check_workspace, preset
+from gpm import Controller, InputError, PlantParams, Robot, Trajectory, check_workspace, preset, simulate
 from identification import excitation as exc
 from identification import inertial
-from identification.full import identify_full
-from identification.paper import identify_paper
-from identification.report import IdentificationReport
+from identification.full_method import identify_full
+from identification.paper_method import identify_paper
 from identification.runlog import RunLog
 from identification.samples import DEFAULT_CUTOFF, from_log, from_simulation
+from identification.simulated_report import IdentificationReport
 from identification.stacking import MEASURED_VELOCITY_THRESHOLD
 
 __all__ = ["CIRCLE", "CUTOFF", "MEASURED_VELOCITY_THRESHOLD", "IdentificationReport", "identify"]

@@ -17,12 +17,13 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from controllers.distribution import STRATEGIES, Distribution, make_distribution
-from controllers.pd import PAPER_GAINS, AugmentedPD, PDGains
+from controllers.augmented_pd import AugmentedPD
+from controllers.distribution import Distribution
+from controllers.gains import PAPER_GAINS, PDGains
 from controllers.reference import JointReference
-from gpm import Robot
-from gpm.board import TABLE2, Board, Friction
-from gpm.errors import InputError
+from controllers.strategies import STRATEGIES, make_distribution
+from gpm import TABLE2, Board, Friction, InputError, Robot
+from gpm import simulate as run_simulation
 
 
 @dataclass(frozen=True)
@@ -144,7 +145,11 @@ def _strategies(
         elif isinstance(s, Distribution):
             d = s
         else:
-            raise InputError(f"strategy {s!r} must be a name ({', '.join(STRATEGIES)}) or a Distribution")
+            raise InputError(
+                f"strategy {s!r} must be a name ({', '.join(STRATEGIES)}) or a Distribution",
+                name="strategy",
+                value=s,
+            )
         name, i = d.name, 2
         while name in out:
             name, i = f"{d.name}-{i}", i + 1
@@ -179,7 +184,7 @@ def compare_distributions(
         board, friction: Nominal board and friction (defaults: ``Board()``, Table 2).
         limit: Motor limits [N m] for strategies given by name (default 32767 counts / k).
         options: Extra constructor options per strategy name, e.g. {"preload": {"margin": 1.0}}.
-        simulate: Also run each in closed loop with :func:`gpm.simulation.simulate`.
+        simulate: Also run each in closed loop with :func:`gpm.simulate`.
         plant: ``gpm.plant.PlantParams`` of the closed-loop runs (default ``PlantParams()``).
         plant_robot: The true mechanism (default ``robot``: perfect model).
         gains: PD gains of the closed loop.
@@ -198,16 +203,21 @@ def compare_distributions(
     torques: dict[str, np.ndarray] = {}
     stats: dict[str, StrategyStats] = {}
     sims: dict[str, Any] = {}
+    tables: dict[tuple, list] = {}  # FF once per distinct nominal model
     for name, d in dists.items():
         d.reset()
+        ff = d.feedforward
+        key = id(ff.robot), ff.board, ff.friction_model
+        if key not in tables:
+            tables[key] = ff.equations(ref.theta[:N], ref.dtheta[:N], ref.ddtheta[:N])
+        eqs = tables[key]
         tau = np.empty((N, 3))
         residual, internal, times = np.empty(N), np.empty(N), np.empty(N)
         statuses: dict[str, int] = {}
         for k in range(N):
-            eq = d.feedforward.equation(ref.theta[k], ref.dtheta[k], ref.ddtheta[k])
-            res = d.solve(eq, float(ref.t[k]))
+            res = d.solve(eqs[k], float(ref.t[k]))
             tau[k], residual[k], internal[k], times[k] = res.tau, res.residual, res.internal, res.solve_time
-            statuses[res.status] = statuses.get(res.status, 0) + 1
+            statuses[res.status.value] = statuses.get(res.status.value, 0) + 1
         torques[name] = tau
         stats[name] = StrategyStats(
             name=name,
@@ -223,13 +233,13 @@ def compare_distributions(
             statuses=statuses,
         )
         if simulate and N > 1:
-            from gpm.simulation import simulate as run
-
             true = robot if plant_robot is None else plant_robot
             theta0 = true.inverse_kinematics(ref.p[0])
             dtheta0 = true.velocity_map(theta0) @ np.asarray(trajectory.dp, dtype=float)[0]
             ctl = AugmentedPD(trajectory, robot, board, friction, gains, distribution=d, lead=lead)
-            sim = run(true, ctl, ref.duration, theta0=theta0, dtheta0=dtheta0, plant=plant, seed=seed)
+            sim = run_simulation(
+                true, ctl, ref.duration, theta0=theta0, dtheta0=dtheta0, plant=plant, seed=seed
+            )
             sims[name] = sim
             stats[name] = replace(stats[name], rmse=sim.rmse(trajectory))
     limits = next(iter(dists.values())).limit if dists else np.full(3, math.nan)

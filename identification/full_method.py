@@ -20,12 +20,17 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from gpm.errors import InputError
-from gpm.robot import Robot
+from gpm import InputError, Robot
 from identification import inertial, projection, stacking
 from identification.inertial import BaseParameters
 from identification.lstsq import COND_LIMIT, COND_WARN
-from identification.paper import FRICTION_NAMES, RANK_PER_SAMPLE, friction_hints, friction_regressor, std_kind
+from identification.paper_method import (
+    FRICTION_NAMES,
+    RANK_PER_SAMPLE,
+    friction_hints,
+    friction_regressor,
+    std_kind,
+)
 from identification.prediction import Prediction, friction_counts, make_prediction
 from identification.samples import Samples
 from identification.stacking import velocity_threshold_for

@@ -1,0 +1,68 @@
+"""The ``gpm`` command line: a thin layer over :mod:`gpm`, :mod:`controllers` and :mod:`identification`.
+
+Every subcommand accepts ``--json`` and then prints exactly one JSON object on stdout (an error
+too: ``{"error": ...}``); progress and warnings go to stderr. Bad input ends with
+``gpm: error: ...`` on stderr and exit status 2, before any work is done where it can be checked
+first (an unwritable ``--out``). The subcommands are defined in :mod:`gpm.app.commands`:
+
+- ``info``: the model's figures at the centre of the paper's circle;
+- ``track``: one experiment under one controller (RMSE of eq 34, figures with ``--out``);
+- ``distribute``: the torque-distribution comparison along a trajectory;
+- ``identify``: a simulated identification run (or a real log, ``--log``), both methods;
+- ``reproduce``: the paper's four experiments x (pd, apd, apd-qp), the distribution comparison,
+  the identification, and the figures into ``--out``;
+- ``bench``: the benchmark suite against the closed-form numpy baseline.
+
+The plant is always the truth (``gpm.Robot()``: Table 1; ``gpm.PlantParams()``: Table 2
+friction, 16-bit commands, 17-bit encoders); the controllers use :data:`controllers.NOMINAL`
+unless ``--perfect-model`` or the ``--nominal-*`` factors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from collections.abc import Sequence
+
+import gpm
+from gpm.app import commands
+from gpm.json_values import jsonable
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the error under ``--json`` as one JSON object too (exit status 2)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        if "--json" in sys.argv[1:]:
+            print(json.dumps({"error": message, "kind": "usage"}))
+        super().error(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every subcommand (:mod:`gpm.app.commands`)."""
+    parser = _Parser(prog="gpm", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"gpm {gpm.__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for register in commands.REGISTRY:
+        register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``gpm`` console script."""
+    args = build_parser().parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")  # identification warnings reach stderr once each
+        try:
+            return int(args.func(args))
+        except gpm.GpmError as exc:
+            if getattr(args, "json", False):
+                print(json.dumps(jsonable({"error": str(exc), "kind": type(exc).__name__}), allow_nan=False))
+            print(f"gpm: error: {exc}", file=sys.stderr)
+            return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
