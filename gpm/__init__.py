@@ -30,6 +30,7 @@ from gpm.simulation_result import SimulationResult
 from gpm.singularity import Singularity
 from gpm.trajectories import PRESETS, circle, line, preset
 from gpm.trajectory import Trajectory
+from gpm.trajectory_specs import from_csv, parse_trajectory
 from gpm.units import Board
 from gpm.urdf import write_urdf
 from gpm.workspace import check_workspace
@@ -64,7 +65,9 @@ __all__ = [
     "WorkspaceError",
     "check_workspace",
     "circle",
+    "from_csv",
     "line",
+    "parse_trajectory",
     "preset",
     "scaled",
     "scaled_friction",

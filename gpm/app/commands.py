@@ -18,6 +18,7 @@ import controllers
 import gpm
 import identification
 from gpm.json_values import jsonable
+from gpm.trajectory_specs import SPEC_HELP
 
 Command = Callable[[argparse.Namespace], int]
 
@@ -148,7 +149,7 @@ def cmd_track(args: argparse.Namespace) -> int:
 
 def register_track(sub: Any) -> None:
     p = _add(sub, "track", cmd_track, "one paper experiment under one controller (RMSE of eq 34)")
-    p.add_argument("trajectory", nargs="?", default="circle-0.2", choices=sorted(gpm.PRESETS))
+    p.add_argument("trajectory", nargs="?", default="circle-0.2", help=f"the reference: {SPEC_HELP}")
     p.add_argument(
         "--controller", default="apd-qp", help="pd, apd (eq 32), apd-qp, or apd-<strategy> (default apd-qp)"
     )
@@ -182,7 +183,7 @@ def register_distribute(sub: Any) -> None:
     p = _add(
         sub, "distribute", cmd_distribute, "compare the torque-distribution strategies along a trajectory"
     )
-    p.add_argument("trajectory", nargs="?", default="circle-0.2", choices=sorted(gpm.PRESETS))
+    p.add_argument("trajectory", nargs="?", default="circle-0.2", help=f"the reference: {SPEC_HELP}")
     p.add_argument("--strategies", nargs="+", metavar="S", help="strategies (default: all)")
     p.add_argument("--closed-loop", action="store_true", help="also run each in closed loop (tracking RMSE)")
     p.add_argument("--out", metavar="DIR", help="write the PNG figure into DIR")

@@ -38,8 +38,9 @@ from controllers import (
     compare_distributions,
     make_distribution,
 )
-from gpm import PRESETS, InputError, PlantParams, Robot, Trajectory, preset, simulate
+from gpm import PRESETS, InputError, PlantParams, Robot, Trajectory, simulate
 from gpm.app.tracking_run import TrackingRun
+from gpm.trajectory_specs import SPEC_HELP, parse_trajectory
 
 EXPERIMENTS = ("line-0.2", "line-0.5", "circle-0.2", "circle-0.5")
 """The four experiments of section 5.3 (:data:`gpm.trajectories.PRESETS`)."""
@@ -59,15 +60,25 @@ PAPER_RMSE_MM: dict[tuple[str, float], dict[str, float]] = {
 Progress = Callable[[str], None]
 
 
-def _describe(trajectory: str | Trajectory) -> tuple[str, Trajectory, str, float | None]:
-    """(name, trajectory, shape, speed [m/s]) of a preset name or a Trajectory."""
+def describe(trajectory: str | Trajectory) -> tuple[str, Trajectory, str, float | None]:
+    """(name, trajectory, shape, speed [m/s]) of a trajectory text (:func:`gpm.parse_trajectory`:
+    a preset, ``line:...``, ``circle:...`` or a CSV file) or a :class:`gpm.Trajectory` ("custom").
+
+    The shape is "line", "circle" or "custom"; the speed is the preset's, or the largest of the
+    reference (None for a custom trajectory).
+    """
     if isinstance(trajectory, str):
-        shape, _, speed = trajectory.partition("-")
-        return trajectory, preset(trajectory), shape, float(speed)
+        ref = parse_trajectory(trajectory)
+        if trajectory in PRESETS:
+            shape, _, speed = trajectory.partition("-")
+            return trajectory, ref, shape, float(speed)
+        kind = trajectory.partition(":")[0]
+        shape = kind if kind in ("line", "circle") else "custom"
+        return trajectory, ref, shape, float(np.round(ref.speed.max(), 9)) if shape != "custom" else None
     if isinstance(trajectory, Trajectory):
         return "custom", trajectory, "custom", None
     raise InputError(
-        f"trajectory must be one of {sorted(PRESETS)} or a Trajectory, got {trajectory!r}",
+        f"trajectory must be a text ({SPEC_HELP}) or a gpm.Trajectory, got {trajectory!r}",
         name="trajectory",
         value=trajectory,
     )
@@ -116,7 +127,7 @@ def track(
     Raises:
         InputError: unknown trajectory or controller, or a failure with pd / apd.
     """
-    name, ref, shape, speed = _describe(trajectory)
+    name, ref, shape, speed = describe(trajectory)
     strategy = _strategy(controller)
     truth = Robot() if truth is None else truth
     plant = PlantParams() if plant is None else plant
@@ -247,7 +258,7 @@ def distribute(
     Returns:
         :class:`controllers.Comparison` (``.as_dict()``, ``.table()``).
     """
-    name, ref, _, _ = _describe(trajectory)
+    name, ref, _, _ = describe(trajectory)
     truth = Robot() if truth is None else truth
     plant = PlantParams() if plant is None else plant
     if strategies is None:
@@ -290,7 +301,7 @@ def motor_failures(
     samples singular, 229 infeasible, RMSE 91 mm; motors 1 and 2: all optimal, RMSE ~0.11 mm.
     ``options`` go to :func:`track`.
     """
-    _, ref, _, _ = _describe(trajectory)
+    _, ref, _, _ = describe(trajectory)
     when = 0.5 * ref.duration if at is None else float(at)
     runs = []
     for j in range(3):
