@@ -3,7 +3,8 @@
 Times are medians over repetitions with the warm-up excluded (:mod:`gpm.app.bench.suite`). The
 targets are those of issue 6: an ``apd-qp`` control step under 50 us and at most twice the
 closed-form baseline; simulation at least 50 times faster than real time; identification from
-10 s of data under 1 s, and linear in the number of samples.
+10 s of data under 1 s, and linear in the number of samples; and (issue 10) every strategy's
+control step within p50 <= 25 us, p99 <= 100 us, max <= 1 ms (:mod:`gpm.app.bench.control_step`).
 """
 
 from __future__ import annotations
@@ -11,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 from typing import Any
+
+from gpm.app.bench import control_step
 
 STEP_LIMIT_US = 50.0
 """Target: median ``apd-qp`` control step [us] (40x margin on the paper's 2 ms period)."""
@@ -42,7 +45,7 @@ class BenchReport:
         model_us: Library function name -> median call time (mass_matrix, coriolis_matrix,
             constraint_jacobian, forward_dynamics of ``gpm.Robot``).
         model_baseline_us: The same of :class:`gpm.app.bench.baseline.ClosedFormModel`.
-        control_step_solver_us: The apd-qp step with proxsuite called at every sample (``screen=False``).
+        control_step_solver_us: The apd-qp step with proxsuite at every sample (``solver="proxsuite"``).
         qp_warm_us: ``QPDistribution.solve`` (default settings) along the path, warm-started.
         qp_cold_us: The same after ``reset()`` at every sample (proxsuite ``init`` where it is called).
         qp_solver_warm_us, qp_solver_cold_us: The same with proxsuite at every sample.
@@ -55,6 +58,8 @@ class BenchReport:
         identify_paper_mb: Peak traced memory of those runs [MB]; identify_full_mb likewise.
         identify_10s_s: The slower method on 10 s of data [s].
         quick: Whether the run used few repetitions and short runs.
+        control_steps: p50 / p99 / max of the control step per strategy and status
+            (:mod:`gpm.app.bench.control_step`).
         machine: Processor, core count, memory, versions; date: UTC time of the run.
     """
 
@@ -82,6 +87,7 @@ class BenchReport:
     quick: bool
     machine: str
     date: str
+    control_steps: tuple[control_step.StepTimes, ...] = ()
 
     @property
     def identify_10s_s(self) -> float:
@@ -108,11 +114,17 @@ class BenchReport:
             "identify_10s_under_1s": self.identify_10s_s < IDENTIFY_LIMIT_S,
             "identify_paper_linear": self.growth_exponent(self.identify_paper_s) <= LINEAR_EXPONENT,
             "identify_full_linear": self.growth_exponent(self.identify_full_s) <= LINEAR_EXPONENT,
+            "control_step_budget": control_step.budget_met(list(self.control_steps)),
         }
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready: numbers, strings, booleans, lists and flat dicts of numbers."""
-        out: dict[str, Any] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+        out: dict[str, Any] = {
+            k: (list(v) if isinstance(v, tuple) else v)
+            for k, v in asdict(self).items()
+            if k != "control_steps"
+        }
+        out["control_steps"] = [r._asdict() for r in self.control_steps]
         out["identify_10s_s"] = self.identify_10s_s
         out["control_step_ratio"] = self.control_step_us / self.baseline_step_us
         out["identify_paper_exponent"] = self.growth_exponent(self.identify_paper_s)
@@ -177,5 +189,7 @@ class BenchReport:
             ratio = "" if base is None else f"{value / base:.2f}"
             b = "" if base is None else f"{base:.4g}"
             lines.append(f"{name:<40}{value:>12.4g}{b:>12}{ratio:>8}  {target:<11}{yes[ok]}")
+        if self.control_steps:
+            lines += ["", control_step.table(list(self.control_steps))]
         lines.append(f"{'quick run; ' if self.quick else ''}{self.machine}; {self.date}")
         return "\n".join(lines)

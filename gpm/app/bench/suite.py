@@ -1,4 +1,4 @@
-"""The benchmark suite of issue 6: gpm against the hand-written closed form, on this machine.
+"""The benchmark suite behind ``gpm bench``: gpm against the hand-written closed form, on this machine.
 
 :func:`run` measures, on the paper's longest experiment (the 0.2 m/s circle, 3 laps):
 
@@ -8,13 +8,14 @@
 2. ``mass_matrix``, ``coriolis_matrix``, ``constraint_jacobian`` and ``forward_dynamics`` of
    :class:`gpm.Robot` beside :class:`gpm.app.bench.baseline.ClosedFormModel`, at poses along the path;
 3. ``QPDistribution.solve`` alone, warm-started along the path and cold (after ``reset()``), as
-   configured by default (the closed-form screening of interior optima skips the solver where no
-   bound can be active) and with ``screen=False`` (proxsuite at every sample), also in item 1;
+   configured by default (exact on the solution line) and with ``solver="proxsuite"`` (proxsuite
+   at every sample), also in item 1;
 4. the real-time factor of :func:`gpm.simulate` under ``apd-qp`` (plant 0.5 ms, control 2 ms);
 5. identification (``from_log`` then ``identify_paper`` or ``identify_full``) from 10 s and
    100 s of 2 ms data: the simulated run's log, repeated end to end (each run starts and ends at
    rest on the same point, so the repeated log is continuous up to the final tracking error);
-6. the peak memory of those identifications (``tracemalloc``, a separate untimed pass).
+6. the peak memory of those identifications (``tracemalloc``, a separate untimed pass);
+7. the control step's p50 / p99 / max per strategy and status (:mod:`gpm.app.bench.control_step`).
 
 Timing: ``time.perf_counter_ns`` around batches of consecutive calls (per-call time = batch time /
 batch size), garbage collector off, the first pass (warm-up) discarded; the figure is the median
@@ -42,6 +43,7 @@ import proxsuite
 
 import gpm
 from controllers import AugmentedPD, QPDistribution, make_distribution
+from gpm.app.bench import control_step
 from gpm.app.bench.baseline import BaselineAPD, ClosedFormModel
 from gpm.app.bench.report import BenchReport
 from identification import RunLog, from_log, identify_full, identify_paper
@@ -122,7 +124,7 @@ def _solver_qp(robot: gpm.Robot) -> QPDistribution:
 
 
 def _control_steps(robot: gpm.Robot, traj: gpm.Trajectory, passes: int) -> dict[str, float]:
-    """Item 1: per-step times [us] of apd-qp (screened, and proxsuite at every step), gpm's apd
+    """Item 1: per-step times [us] of apd-qp (exact, and proxsuite at every step), gpm's apd
     and the two baselines, on the same inputs."""
     period = gpm.Board().period
     qp = AugmentedPD(traj, robot, distribution="qp")
@@ -290,6 +292,9 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
     durations = (2.0, 10.0) if quick else (10.0, 100.0)
     say(f"identification from {durations[0]:g} s and {durations[1]:g} s of 2 ms data, both methods")
     ident = _identification(robot, result, durations, 1 if quick else 3)
+    say("control step per strategy and status: p50 / p99 / max")
+    cases = control_step.CASES[:3] if quick else control_step.CASES + control_step.SOLVER_CASES
+    steps_table = tuple(control_step.time_cases(cases, passes=1 if quick else 3))
     return BenchReport(
         control_step_us=steps["apd-qp"],
         baseline_step_us=steps["baseline"],
@@ -315,4 +320,5 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
         quick=quick,
         machine=machine(),
         date=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        control_steps=steps_table,
     )
