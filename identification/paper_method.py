@@ -8,11 +8,13 @@ row i of the left factor (eq 27, 28),
     W_i = [sum_j P_ij D_j, P_i1 dta1, P_i2 dta2, P_i3 dta3, u_i1, l_i1, u_i2, l_i2, u_i3, l_i3],
     t_i = sum_{j=1..3} P_ij u_j,   u_ik = P_ik [dta_k > 0],  l_ik = P_ik [dta_k < 0].
 
-The left factor is either the paper's P (``rows="paper"``: its six rows, of rank 2) or, by default,
-the two orthonormal motor-space rows B of :func:`identification.projection.motion_basis`
-(``rows="motor"``); both have the null space range(A^T) (module docstring there), and rank 2: the
-statistics count two independent equations per sample either way. Units (board.py): f in counts
-with dta in rad/s, D in N m, u in counts, so k is in counts/(N m).
+The left factor is the paper's P of eq 22 (``rows="paper"``, the default: its six rows, of rank
+2) or, as an option, the two orthonormal motor-space rows B of
+:func:`identification.projection.motion_basis` (``rows="motor"``); both have the null space
+range(A^T) (module docstring there): the same equations, weighted differently in least squares
+(with B, independent white noise on the three commands stays white). The statistics count two
+independent equations per sample either way. Units (:mod:`gpm.units`): f in counts with dta in
+rad/s, D in N m, u in counts, so k is in counts/(N m).
 """
 
 from __future__ import annotations
@@ -86,7 +88,7 @@ def friction_hints(dta: np.ndarray) -> dict[str, str]:
     return hints
 
 
-def paper_equations(robot: Robot, samples: Samples, rows: str = "motor") -> tuple[np.ndarray, np.ndarray]:
+def paper_equations(robot: Robot, samples: Samples, rows: str = "paper") -> tuple[np.ndarray, np.ndarray]:
     """Per-sample W (N, r, 10) and t (N, r) of eqs 25-28, r rows per sample (module docstring)."""
     P = left_factor(robot, samples.theta, rows)
     D = projection.inverse_dynamics(robot, samples.theta, samples.dtheta, samples.ddtheta)
@@ -99,7 +101,7 @@ def paper_equations(robot: Robot, samples: Samples, rows: str = "motor") -> tupl
     return W, t
 
 
-def paper_regressor(robot: Robot, samples: Samples, rows: str = "motor") -> tuple[np.ndarray, np.ndarray]:
+def paper_regressor(robot: Robot, samples: Samples, rows: str = "paper") -> tuple[np.ndarray, np.ndarray]:
     """Stacked W (N r, 10) and t (N r,) of eqs 25-28 over all samples (no selection, no filter)."""
     W, t = paper_equations(robot, samples, rows)
     return W.reshape(-1, 10), t.reshape(-1)
@@ -223,7 +225,7 @@ def identify_paper(
     samples: Samples,
     *,
     velocity_threshold: float | None = None,
-    rows: str = "motor",
+    rows: str = "paper",
     parallel_cutoff: float | None = None,
     weights: npt.ArrayLike | None = None,
     cond_limit: float = COND_LIMIT,
@@ -238,7 +240,9 @@ def identify_paper(
         velocity_threshold: Samples with some |dta_i| <= this are dropped [rad/s]; by default
             0.1 for a measured log (``samples.measured``), else 0.02
             (:func:`identification.stacking.velocity_threshold_for`).
-        rows: "motor" (2 orthonormal rows per sample, default) or "paper" (the 6 rows of P).
+        rows: "paper" (the 6 rows of P, eq 22: the paper's method, default) or "motor" (2
+            orthonormal rows per sample: the same equations, weighted so that white command
+            noise stays white; module docstring).
         parallel_cutoff: Cut-off [Hz] of the parallel filter of both sides
             (:mod:`identification.stacking`), None for none.
         weights: Optional positive weight per sample (N,), before the slow ones are dropped.

@@ -138,7 +138,9 @@ def paper_samples(robot) -> Samples:
 
 @pytest.mark.parametrize("covariance", ["white", "hac"])
 def test_fs_and_d_deviations_propagate_the_covariance(robot, paper_samples, covariance):
-    p = identify_paper(robot, paper_samples, covariance=covariance)
+    """The motor rows, where d+fs and d-fs are visibly correlated (with the paper's P the cross
+    term is smaller; the propagation is the same code)."""
+    p = identify_paper(robot, paper_samples, rows="motor", covariance=covariance)
     for i in range(3):
         up, lo = 4 + 2 * i, 5 + 2 * i
         C = p.cov[np.ix_([up, lo], [up, lo])]
