@@ -133,12 +133,29 @@ class FeedForward:
         Ga = G[:, :3]
         model, data = robot.model, self.data
         q, v, a = robot.to_q(th), robot.to_q(dth), robot.to_q(ddth)
-        D = robot.tau_from_pin(np.array([pin.rnea(model, data, *x) for x in zip(q, v, a, strict=True)]))
+        D_q = np.array([pin.rnea(model, data, *x) for x in zip(q, v, a, strict=True)])
         f = self.friction_model.torque(dth[:, :3], self.board)  # eq 33 [N m]
+        n = kin.null_direction(th)
+        bad = (
+            ~np.all(np.isfinite(D_q), axis=1)
+            | ~np.all(np.isfinite(f), axis=1)
+            | ~np.all(np.isfinite(n), axis=1)
+        )
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            rate, acc = float(np.abs(dth[k]).max()), float(np.abs(ddth[k]).max())
+            raise InputError(
+                f"the feed-forward of sample {k} is not finite (max |dtheta| = {rate:.3g} rad/s, "
+                f"max |ddtheta| = {acc:.3g} rad/s^2): a desired motion beyond double precision, or "
+                f"distal links all parallel",
+                name="dtheta, ddtheta",
+                value=(dth[k], ddth[k]),
+                expected="a motion whose torques are finite",
+            )
+        D = robot.tau_from_pin(D_q)
         b = np.einsum("nij,ni->nj", G, D) + np.einsum("nij,ni->nj", Ga, f)
         gram = np.einsum("nij,nik->njk", Ga, Ga)
         tau_p = np.einsum("nij,nj->ni", Ga, np.linalg.solve(gram, b[..., None])[..., 0])
-        n = kin.null_direction(th)
         arrays = [_read_only(x) for x in (Ga, b, n, D, f, tau_p)]
         return [FeedForwardEquation(*row) for row in zip(*arrays, strict=True)]
 

@@ -89,6 +89,18 @@ class RobotParams:
                     expected="three LinkParams",
                 )
             object.__setattr__(self, name, tuple(links))
+        try:
+            constants = np.array(self.chain_constants())
+        except OverflowError:
+            constants = np.array([math.inf])
+        if not (np.all(np.isfinite(constants)) and math.isfinite(length * length)):
+            raise ParameterError(
+                f"length={length!r} m with these links overflows the dynamics (the constants alpha, beta, "
+                f"gamma of eqs 9 and 14 are not finite)",
+                name="length",
+                value=length,
+                expected="a length whose squared value times the masses is finite",
+            )
         for i in range(3):
             for j in range(i + 1, 3):
                 gap = math.dist(self.base[i], self.base[j])
@@ -100,15 +112,6 @@ class RobotParams:
                         value=self.base,
                         expected="three distinct points",
                     )
-        constants = np.array(self.chain_constants())
-        if not (np.all(np.isfinite(constants)) and math.isfinite(length * length)):
-            raise ParameterError(
-                f"length={length!r} m with these links overflows the dynamics (alpha, beta, gamma of "
-                f"eqs 9 and 14 = {constants.tolist()})",
-                name="length",
-                value=length,
-                expected="a length whose squared value times the masses is finite",
-            )
 
     @property
     def reach(self) -> float:

@@ -27,6 +27,7 @@ from identification.lstsq import COND_LIMIT, COND_WARN
 from identification.paper_method import (
     FRICTION_NAMES,
     RANK_PER_SAMPLE,
+    check_scale,
     friction_hints,
     friction_regressor,
     std_kind,
@@ -200,7 +201,7 @@ def identify_full(
     model_base = base.of(inertial.standard_parameters(robot))
     g = W[:, :r] @ model_base
     c = W[:, :r].T @ g / (g @ g)
-    k = float(c @ fit.x[:r])
+    k = check_scale(float(c @ fit.x[:r]))
     k_std = float(np.sqrt(c @ fit.cov[:r, :r] @ c))
     return FullResult(
         base, fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), k, k_std, model_base,

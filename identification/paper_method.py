@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from gpm import Board, Friction, InputError, Robot
+from gpm import Board, Friction, IdentificationError, InputError, Robot
 from gpm.friction import coulomb_from_rows, regressor
 from identification import projection, stacking
 from identification.lstsq import COND_LIMIT, COND_WARN
@@ -263,6 +263,23 @@ def identify_paper(
         W, t, samples, PAPER_NAMES, friction_hints, threshold, parallel_cutoff, weights,
         cond_limit, cond_warn, rank=RANK_PER_SAMPLE, covariance=covariance,
     )  # fmt: skip
+    check_scale(float(fit.x[0]))
     return PaperResult(
         fit.x, fit.std, fit.cov, fit.cond, fit.sigma, int(mask.sum()), rows, fit.white_std, fit.lags
     )
+
+
+def check_scale(k: float) -> float:
+    """k [counts/(N m)] if it is a positive finite scale, else :class:`gpm.IdentificationError`.
+
+    A board scale of eq 24 that is zero or negative means the commands do not explain the motion
+    (a corrupt command, a sign convention opposite to the encoders', or commands logged from
+    another run).
+    """
+    if not (np.isfinite(k) and k > 0):
+        raise IdentificationError(
+            f"identified k={k:.6g} counts/(N m) is not a positive scale: the logged commands do not "
+            f"explain the motion (a corrupt command, a sign opposite to the encoders', another run's log)",
+            parameters=("k",),
+        )
+    return k

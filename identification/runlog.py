@@ -10,6 +10,7 @@ are in the board's units (counts, :mod:`gpm.board`). Files:
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from gpm import IdentificationError, InputError
+from gpm import DAC_LIMIT, IdentificationError, InputError
+from gpm.validation import as_array, positive
 
 CSV_HEADER = "t [s],theta_a1 [rad],theta_a2 [rad],theta_a3 [rad],u1 [counts],u2 [counts],u3 [counts]"
 
@@ -26,16 +28,8 @@ MIN_LOG_SAMPLES = 3
 
 def as_series(x: npt.ArrayLike, name: str, width: int | None) -> np.ndarray:
     """``x`` as a read-only finite float array of shape (N,) (``width`` None) or (N, width)."""
-    try:
-        arr = np.array(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be numeric, got {type(x).__name__}") from exc
-    if (width is None and arr.ndim != 1) or (width is not None and (arr.ndim != 2 or arr.shape[1] != width)):
-        want = "(N,)" if width is None else f"(N, {width})"
-        raise InputError(f"{name} must have shape {want}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise InputError(f"{name} contains NaN or inf (first at index {tuple(int(b) for b in bad)})")
+    n = np.shape(x)[0] if np.ndim(x) >= 1 else 0
+    arr = np.array(as_array(x, (n,) if width is None else (n, width), name), dtype=float)
     arr.flags.writeable = False
     return arr
 
@@ -108,28 +102,119 @@ class RunLog:
         return path
 
     @classmethod
-    def load(cls, path: str | Path) -> RunLog:
+    def load(cls, path: str | Path, command_limit: float = DAC_LIMIT) -> RunLog:
         """Read a log written by :meth:`save` (or by the robot, in the same layout).
 
+        A CSV's first line is its header when it is not seven numbers (a log without a header
+        loses no row); blank lines and lines starting with ``#`` are skipped.
+
+        Args:
+            path: A ``.csv`` or ``.npz`` file.
+            command_limit: Largest |command| the board can output [counts] (the 16-bit DAC's
+                32767 by default; ``math.inf`` for a log of another board): a larger logged
+                command is a corrupt row, refused with its row and value.
+
         Raises:
-            InputError: unknown suffix, missing file, wrong columns or keys, bad values.
+            InputError: unknown suffix, missing file or a directory, no data rows, wrong columns or
+                keys, a file that is not a readable archive, object arrays, bad values, a command
+                beyond ``command_limit``.
+            IdentificationError: fewer than :data:`MIN_LOG_SAMPLES` samples, lengths that differ.
         """
         path = Path(path)
+        name = str(path)
         suffix = path.suffix.lower()
         if suffix not in (".csv", ".npz"):
-            raise InputError(f"run log file {str(path)!r} must end in .csv or .npz, got {suffix!r}")
+            raise InputError(
+                f"run log file {name!r} must end in .csv or .npz, got {suffix!r}", name="path", value=name
+            )
+        if path.is_dir():
+            raise InputError(f"run log file {name!r} is a directory, not a file", name="path", value=name)
         if not path.is_file():
-            raise InputError(f"run log file {str(path)!r} does not exist")
-        if suffix == ".npz":
+            raise InputError(f"run log file {name!r} does not exist", name="path", value=name)
+        limit = positive("command_limit", command_limit, "counts")
+        log = cls._load_npz(path) if suffix == ".npz" else cls._load_csv(path)
+        over = np.abs(log.command) > limit
+        if np.any(over):
+            row, motor = (int(x) for x in np.argwhere(over)[0])
+            value, when = float(log.command[row, motor]), float(log.t[row])
+            raise InputError(
+                f"run log file {name!r}: the command u{motor + 1}={value!r} counts of sample {row} "
+                f"(t={when!r} s) is beyond the board's range +-{limit:g} counts (a corrupt row? "
+                f"pass command_limit for another board)",
+                name="command",
+                value=float(value),
+                expected=f"|u| <= {limit:g} counts",
+            )
+        return log
+
+    @classmethod
+    def _load_npz(cls, path: Path) -> RunLog:
+        name = str(path)
+        if not zipfile.is_zipfile(path):
+            raise InputError(
+                f"{name!r} is not a readable NPZ archive (not a zip file: truncated or another format)",
+                name="path",
+                value=name,
+            )
+        try:
             with np.load(path, allow_pickle=False) as npz:
                 missing = {"t", "theta_a", "command"} - set(npz.files)
                 if missing:
-                    raise InputError(f"{str(path)!r} lacks the arrays {sorted(missing)} (has {npz.files})")
-                return cls(t=npz["t"], theta_a=npz["theta_a"], command=npz["command"])
-        try:
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+                    raise InputError(
+                        f"{name!r} lacks the arrays {sorted(missing)} (has {npz.files})",
+                        name="path",
+                        value=name,
+                    )
+                arrays = {k: npz[k] for k in ("t", "theta_a", "command")}
         except ValueError as exc:
-            raise InputError(f"{str(path)!r} is not a numeric CSV after its header line: {exc}") from exc
-        if data.shape[1] != 7:
-            raise InputError(f"{str(path)!r} must have 7 columns ({CSV_HEADER}), got {data.shape[1]}")
+            if "allow_pickle" not in str(exc):
+                raise InputError(
+                    f"{name!r} is not a readable NPZ archive: {exc}", name="path", value=name
+                ) from exc
+            raise InputError(
+                f"{name!r} holds object arrays (pickled data, not loaded for safety): save t, theta_a and "
+                f"command as numeric arrays (numpy.savez)",
+                name="path",
+                value=name,
+            ) from exc
+        except (OSError, EOFError, zipfile.BadZipFile) as exc:
+            raise InputError(
+                f"{name!r} is not a readable NPZ archive (truncated or another format): {exc}",
+                name="path",
+                value=name,
+            ) from exc
+        return cls(**arrays)
+
+    @classmethod
+    def _load_csv(cls, path: Path) -> RunLog:
+        name = str(path)
+        lines = [(i + 1, r.strip()) for i, r in enumerate(path.read_text(errors="replace").splitlines())]
+        lines = [(i, r) for i, r in lines if r and not r.startswith("#")]
+        if lines and _numbers(lines[0][1]) is None:
+            lines = lines[1:]  # the header
+        if not lines:
+            raise InputError(
+                f"run log file {name!r} has no data rows ({CSV_HEADER})", name="path", value=name
+            )
+        rows = []
+        for i, r in lines:
+            values = _numbers(r)
+            if values is None or len(values) != 7:
+                got = "non-numeric fields" if values is None else f"{len(values)}"
+                raise InputError(
+                    f"run log file {name!r}, line {i}: {r!r}: every row must have 7 columns ({CSV_HEADER}), "
+                    f"got {got}",
+                    name="path",
+                    value=name,
+                )
+            rows.append(values)
+        data = np.array(rows)
         return cls(t=data[:, 0], theta_a=data[:, 1:4], command=data[:, 4:7])
+
+
+def _numbers(row: str) -> list[float] | None:
+    """The comma-separated numbers of a CSV row, or None if one is not a number."""
+    try:
+        return [float(x) for x in row.split(",")]
+    except ValueError:
+        return None

@@ -30,6 +30,7 @@ import numpy.typing as npt
 from scipy import signal
 
 from gpm import IdentificationError, InputError, Robot
+from gpm.validation import in_range, number, positive
 from identification.lstsq import IdentificationWarning
 from identification.runlog import RunLog, as_series
 
@@ -91,8 +92,7 @@ class Samples:
         Eq 23's sign(dta_i) is undefined at rest, and an estimated velocity near zero may have
         the wrong sign.
         """
-        if not (np.isfinite(threshold) and threshold >= 0):
-            raise InputError(f"velocity_threshold={threshold!r} rad/s must be finite and >= 0")
+        threshold = positive("velocity_threshold", threshold, "rad/s", allow_zero=True)
         return np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1)
 
     def moving(self, threshold: float) -> Samples:
@@ -166,17 +166,26 @@ def from_log(
             f"the median period {period!r} s by more than 0.1 %"
         )
     nyquist = 0.5 / period
+    cutoff = number("cutoff", cutoff, "Hz")
     if not (np.isfinite(cutoff) and 0 < cutoff < nyquist):
-        raise InputError(f"cutoff={cutoff!r} Hz must be in (0, {nyquist:.6g}) Hz (Nyquist of the log)")
-    if int(order) != order or not 1 <= order <= 10:
-        raise InputError(f"filter order={order!r} must be an integer in [1, 10]")
-    trim = 2.0 / cutoff if trim is None else float(trim)
-    if not (np.isfinite(trim) and trim >= 0):
-        raise InputError(f"trim={trim!r} s must be finite and >= 0")
-    if not (np.isfinite(command_delay) and 0 <= command_delay <= 1):
-        raise InputError(f"command_delay={command_delay!r} samples must be in [0, 1]")
-    if command_limit is not None and not (command_limit > 0):
-        raise InputError(f"command_limit={command_limit!r} counts must be > 0 (None: no saturation)")
+        raise InputError(
+            f"cutoff={cutoff!r} Hz must be in (0, {nyquist:.6g}) Hz (Nyquist of the log)",
+            name="cutoff",
+            value=cutoff,
+            expected=f"(0, {nyquist:.6g}) Hz",
+        )
+    if isinstance(order, bool) or not isinstance(order, int | np.integer) or not 1 <= order <= 10:
+        raise InputError(f"filter order={order!r} must be an integer in [1, 10]", name="order", value=order)
+    trim = 2.0 / cutoff if trim is None else positive("trim", trim, "s", allow_zero=True)
+    command_delay = in_range("command_delay", command_delay, 0.0, 1.0, "samples", closed=(True, True))
+    if command_limit is not None:
+        if not number("command_limit", command_limit, "counts") > 0:
+            raise InputError(
+                f"command_limit={command_limit!r} counts must be > 0 (None: no saturation)",
+                name="command_limit",
+                value=command_limit,
+                expected="> 0 or None",
+            )
     sos = signal.butter(int(order), cutoff, btype="low", fs=1.0 / period, output="sos")
     padlen = 3 * (2 * sos.shape[0] + 1)
     n_trim = max(1, int(np.ceil(trim / period - 1e-9)))

@@ -181,7 +181,15 @@ def fit(
         The fit, the stacked regressor (m, c) and the mask of used samples (N,).
     """
     if covariance not in COVARIANCES:
-        raise InputError(f"covariance={covariance!r} must be one of {COVARIANCES}")
+        raise InputError(
+            f"covariance={covariance!r} must be one of {COVARIANCES}", name="covariance", value=covariance
+        )
+    if not np.any(samples.command):
+        raise IdentificationError(
+            "every command of the log is zero: nothing in it drives the motion, so k and friction are "
+            "not identifiable (eq 24 has u = 0 on its right-hand side)",
+            parameters=tuple(names),
+        )
     r = W.shape[1]
     Ws, ys, mask = stack(
         W,

@@ -118,7 +118,7 @@ def test_qp_and_minmax_equal_clarabel_where_limits_bind_and_motors_fail(seed):
     assert counts["optimal"] > 3 and counts["infeasible"] > 3
 
 
-def ROBOT_FF(theta, dtheta, ddtheta):  # noqa: N802
+def ROBOT_FF(theta, dtheta, ddtheta):
     """Equation FF of the default nominal model (Table 2 friction), one sample."""
     return make_distribution("pinv", ROBOT).feedforward(theta, dtheta, ddtheta)
 

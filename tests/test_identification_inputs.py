@@ -28,13 +28,18 @@ def robot() -> gpm.Robot:
 
 
 def _samples(robot: gpm.Robot, traj: gpm.Trajectory, back: bool = False, seed: int = 0) -> Samples:
-    """Analytic states of a path (and, with ``back``, of the same path run backwards), random commands."""
+    """Analytic states of a path (and, with ``back``, of the same path run backwards) with the
+    commands of eq 24 (k D + f, the least-norm share of D, Table 2) plus 100 counts of noise."""
     jt = traj.joints(robot)
     th, dth, ddth = jt.theta, jt.dtheta, jt.ddtheta
     if back:  # reversed in time: same poses, velocities negated, accelerations unchanged
         th, dth, ddth = (np.concatenate([x, s * x[::-1]]) for x, s in ((th, 1), (dth, -1), (ddth, 1)))
     n = th.shape[0]
-    u = np.random.default_rng(seed).normal(0.0, 100.0, (n, 3))
+    D = np.array([robot.inverse_dynamics(*z) for z in zip(th, dth, ddth, strict=True)])
+    G = gpm.kinematics.velocity_map(robot.params, th, robot.singular_tol)
+    tau = np.array([g[:3] @ np.linalg.solve(g[:3].T @ g[:3], g.T @ d) for g, d in zip(G, D, strict=True)])
+    u = gpm.units.K_TABLE2 * tau + gpm.TABLE2.command(dth[:, :3])
+    u += np.random.default_rng(seed).normal(0.0, 100.0, (n, 3))
     return Samples(np.arange(n) * 0.002, th, dth, ddth, u)
 
 
@@ -107,11 +112,9 @@ def test_from_log_drops_saturated_samples_and_their_filter_window(robot):
 
 def test_velocity_threshold_default_follows_the_kind_of_samples(robot):
     """Samples from a log (filtered) drop |dta_i| <= 0.1 rad/s by default, exact ones <= 0.02."""
-    jt = gpm.preset("circle-0.2").joints(robot)
-    n = jt.theta.shape[0]
-    u = np.random.default_rng(3).normal(0.0, 100.0, (n, 3))
-    measured = from_log(RunLog(np.arange(n) * 0.002, jt.theta[:, :3], u), robot)
     exact = _samples(robot, gpm.preset("circle-0.2"))
+    n = len(exact)
+    measured = from_log(RunLog(np.arange(n) * 0.002, exact.theta[:, :3], exact.command), robot)
     assert measured.measured and not exact.measured
     assert measured.select(np.arange(5)).measured
     for s, threshold in ((measured, MEASURED_VELOCITY_THRESHOLD), (exact, DEFAULT_VELOCITY_THRESHOLD)):

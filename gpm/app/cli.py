@@ -31,13 +31,19 @@ from gpm.app import commands
 from gpm.json_values import jsonable
 
 
+class _UsageError(Exception):
+    """A command line argparse refuses: the message and the usage of the (sub)command."""
+
+    def __init__(self, message: str, usage: str) -> None:
+        super().__init__(message)
+        self.usage = usage
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with the error under ``--json`` as one JSON object too (exit status 2)."""
+    """argparse whose errors reach :func:`main`, which reports them (JSON too under ``--json``)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        if "--json" in sys.argv[1:]:
-            print(json.dumps({"error": message, "kind": "usage"}))
-        super().error(message)
+        raise _UsageError(f"{self.prog}: error: {message}", self.format_usage())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,7 +58,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``gpm`` console script."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except _UsageError as exc:
+        if "--json" in argv:
+            print(json.dumps({"error": str(exc), "kind": "usage"}))
+        print(f"{exc.usage}{exc}", file=sys.stderr)
+        return 2
     with warnings.catch_warnings():
         warnings.simplefilter("default")  # identification warnings reach stderr once each
         try:
