@@ -54,8 +54,7 @@ def friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> f
     the constraint manifold, eqs 15 and 20), K_q = T K T^T in Pinocchio coordinates, S the
     diagonal of friction slopes on q (active angles, elbows' relative angles).
     """
-    K = np.linalg.solve(robot.mass_matrix(theta), robot.projector(theta))  # M^-1 P, P of eq 22
-    Kq = robot.T @ K @ robot.T.T
+    Kq = robot.constrained_inverse_inertia(theta, pinocchio=True)
     slopes = plant.friction_slopes()
     s = np.zeros(6)
     s[robot.ia], s[robot.ib] = slopes[:3], slopes[3:]

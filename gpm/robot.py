@@ -290,6 +290,13 @@ class Robot:
             )
         return np.eye(6) - A.T @ np.linalg.solve(S, MinvAt.T)
 
+    def constrained_inverse_inertia(self, theta: npt.ArrayLike, pinocchio: bool = False) -> np.ndarray:
+        """K = M^-1 P (6x6) [1/(kg m^2)]: ddtheta = K tau on the constraint manifold (eqs 15, 20, 22),
+        M^-1 - M^-1 A^T (A M^-1 A^T)^-1 A M^-1; with ``pinocchio`` in Pinocchio's coordinates,
+        K_q = T K T^T (a = K_q tau_q)."""
+        K = np.linalg.solve(self.mass_matrix(theta), self.projector(theta))
+        return self.T @ K @ self.T.T if pinocchio else K
+
     def forward_dynamics(
         self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, tau_a: npt.ArrayLike
     ) -> np.ndarray:

@@ -16,7 +16,7 @@ from controllers import Comparison
 from gpm import DependencyError
 
 
-def _figure(rows: int, height: float) -> Any:
+def figure(rows: int, height: float, width: float = 8.0) -> Any:
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -27,7 +27,7 @@ def _figure(rows: int, height: float) -> Any:
             extra="plots",
         ) from exc
 
-    fig = Figure(figsize=(8.0, height * rows), layout="constrained")
+    fig = Figure(figsize=(width, height * rows), layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
@@ -46,7 +46,7 @@ def plot_torque_panels(
     are appended to the panels' titles. Returns the path written.
     """
     names = list(torques)
-    fig = _figure(max(1, len(names)), 2.0)
+    fig = figure(max(1, len(names)), 2.0)
     axes = fig.subplots(max(1, len(names)), 1, sharex=True, squeeze=False)[:, 0]
     peak = max((float(np.abs(x).max()) for x in torques.values()), default=1.0)
     for ax, name in zip(axes, names, strict=False):
@@ -96,7 +96,7 @@ def plot_tracking_errors(
     Returns:
         The path written.
     """
-    fig = _figure(2, 2.2)
+    fig = figure(2, 2.2)
     ax_x, ax_y = fig.subplots(2, 1, sharex=True)
     for label, res in results.items():
         e = res.tracking_error(trajectory) * 1e3

@@ -1,0 +1,1 @@
+"""Studies of torque distribution beyond one trajectory: workspace maps (:mod:`.maps`)."""

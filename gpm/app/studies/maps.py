@@ -1,0 +1,194 @@
+"""Workspace maps: where the three motors share the load well, and what a failed motor leaves.
+
+On a grid over the regular workspace (every chain within reach and |sin(tb_i - ta_i)| at least a
+margin, :func:`gpm.check_workspace`'s rule), each map is a closed form of the active rows g_i of
+the velocity map (G_a, :func:`gpm.kinematics.jacobian_rows`) and of the internal-force direction n
+(:func:`gpm.kinematics.null_direction`). A static end-effector force F [N] is produced by the motor
+torques tau [N m] with G_a^T tau = F (the statics of dtheta_a = G_a dp by virtual work), whose
+solutions are the line tau_p(F) + s n:
+
+- ``cond_active``: the condition number of G_a (3x2), the three-motor mechanism's isotropy;
+- ``cond_pair[j]``: the condition number of the 2x2 rows of the two chains other than j, what a
+  failure of motor j leaves (inf at their direct singularity, distal links parallel); and
+  ``null_share[j]`` = |n_j|, the distribution's measure of the same (|n_j| < 1e-2 is reported
+  "singular"; the two-motor torque is up to sqrt(1 + 1/n_j^2) times the three motors');
+- ``minnorm_peak``: the largest |tau_p(F)| over unit forces in every direction [N m/N], the
+  minimum-norm torque's worst direction: 1 / sigma_min(G_a);
+- ``minmax_peak``: the smallest achievable peak torque max_i |tau_i| for a unit force, in its
+  worst direction [N m/N]. The forces that torques |tau_i| <= 1 produce form the zonotope
+  Z = {sum_i t_i g_i : |t_i| <= 1}; the least peak for F is Z's gauge of F, so the worst direction
+  gives 1 / (inradius of Z), and the inradius is the least support sum_i |u_j . g_i| over the
+  facet normals u_j (unit, orthogonal to g_j): exact, no search;
+- ``preload``: the largest antagonistic preload that fits the torque limit L at rest (F = 0):
+  tau = s n with every sign(n_i) tau_i >= m and |tau_i| <= L, so m = L min_i |n_i| / max_i |n_i|
+  [N m] (:mod:`controllers.preload`'s margin).
+
+Points outside the regular workspace are NaN. The figures are :mod:`gpm.app.studies.map_figures`'.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import gpm
+from gpm import kinematics as kin
+from gpm.json_values import jsonable
+from gpm.validation import positive
+
+MAPS = ("cond_active", "cond_pair", "null_share", "minnorm_peak", "minmax_peak", "preload")
+"""The names of the maps (``cond_pair`` and ``null_share`` have one layer per failed motor)."""
+
+UNITS = {
+    "cond_active": "-",
+    "cond_pair": "-",
+    "null_share": "-",
+    "minnorm_peak": "N m/N",
+    "minmax_peak": "N m/N",
+    "preload": "N m",
+}
+
+
+@dataclass(frozen=True, eq=False)
+class WorkspaceMaps:
+    """The maps on a grid (module docstring).
+
+    Attributes:
+        x: Grid abscissae (nx,) [m].
+        y: Grid ordinates (ny,) [m].
+        valid: (ny, nx) True inside the regular workspace.
+        cond_active, minnorm_peak, minmax_peak, preload: (ny, nx) maps (NaN outside).
+        cond_pair, null_share: (3, ny, nx), layer j for a failure of motor j (0-based).
+        limit: Torque limit of the preload map [N m].
+        min_sine: Margin |sin(tb_i - ta_i)| of the regular workspace.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    valid: np.ndarray
+    cond_active: np.ndarray
+    cond_pair: np.ndarray
+    null_share: np.ndarray
+    minnorm_peak: np.ndarray
+    minmax_peak: np.ndarray
+    preload: np.ndarray
+    limit: float
+    min_sine: float
+
+    def summary(self) -> dict[str, Any]:
+        """Per map its range over the workspace (min, median, max; per layer for failures)."""
+
+        def stats(a: np.ndarray) -> dict[str, float]:
+            v = a[np.isfinite(a)]
+            return {"min": float(v.min()), "median": float(np.median(v)), "max": float(v.max())}
+
+        out: dict[str, Any] = {}
+        for name in MAPS:
+            a = getattr(self, name)
+            out[name] = [stats(layer) for layer in a] if a.ndim == 3 else stats(a)
+        return out
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready: the grid, the maps (nested lists, null outside), units, summary."""
+        return {
+            "x_m": self.x,
+            "y_m": self.y,
+            "limit_nm": self.limit,
+            "min_sine": self.min_sine,
+            "units": UNITS,
+            "summary": self.summary(),
+            "maps": {name: getattr(self, name) for name in MAPS},
+        }
+
+    def save(self, directory: str | Path) -> list[Path]:
+        """``maps.npz`` (every array) and ``maps.json`` (:meth:`as_dict`) into ``directory``."""
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        arrays = {name: getattr(self, name) for name in ("x", "y", "valid", *MAPS)}
+        np.savez(out / "maps.npz", limit=self.limit, min_sine=self.min_sine, **arrays)
+        (out / "maps.json").write_text(json.dumps(jsonable(self.as_dict()), allow_nan=False))
+        return [out / "maps.npz", out / "maps.json"]
+
+
+def grid(robot: gpm.Robot, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """x, y [m] every ``step`` over the bounding box of the three reach disks' intersection."""
+    base = np.asarray(robot.params.base)
+    r = robot.params.reach
+    lo = np.max(base - r, axis=0)
+    hi = np.min(base + r, axis=0)
+    return np.arange(lo[0], hi[0] + 0.5 * step, step), np.arange(lo[1], hi[1] + 0.5 * step, step)
+
+
+def workspace_maps(
+    robot: gpm.Robot | None = None,
+    *,
+    step: float = 0.005,
+    limit: float | None = None,
+    min_sine: float = gpm.workspace.MIN_SINE,
+) -> WorkspaceMaps:
+    """The maps of the module docstring on a grid of ``step`` [m].
+
+    Args:
+        robot: The mechanism (default the GPM2002).
+        step: Grid resolution [m] (5 mm: about 80 x 100 points).
+        limit: Torque limit of the preload map [N m] (default the DAC's, 22.1 N m).
+        min_sine: Margin of the regular workspace (default 0.1, as :func:`gpm.check_workspace`).
+    """
+    robot = gpm.Robot() if robot is None else robot
+    step = positive("step", step, "m")
+    limit = float(gpm.Board().to_torque(gpm.DAC_LIMIT)) if limit is None else positive("limit", limit, "N m")
+    min_sine = positive("min_sine", min_sine, "")
+    xs, ys = grid(robot, step)
+    X, Y = np.meshgrid(xs, ys)
+    p = np.column_stack([X.ravel(), Y.ravel()])
+    inside = np.all(kin.base_distances(robot.params, p) <= robot.params.reach, axis=1)
+    inside &= np.all(kin.base_distances(robot.params, p) > 1e-9 * robot.params.length, axis=1)
+    theta = np.full((p.shape[0], 6), np.nan)
+    if np.any(inside):
+        theta[inside] = robot.inverse_kinematics(p[inside])
+    with np.errstate(invalid="ignore"):
+        valid = inside & np.all(np.abs(kin.chain_sines(theta)) >= min_sine, axis=1)
+    fields = _closed_forms(robot, theta[valid], limit)
+    shape = X.shape
+
+    def unpack(values: np.ndarray) -> np.ndarray:
+        layers = values.shape[1:] if values.ndim > 1 else ()
+        full = np.full((p.shape[0], *layers), np.nan)
+        full[valid] = values
+        if layers:
+            return np.moveaxis(full, 1, 0).reshape(layers[0], *shape)
+        return full.reshape(shape)
+
+    return WorkspaceMaps(
+        x=xs,
+        y=ys,
+        valid=valid.reshape(shape),
+        **{name: unpack(v) for name, v in fields.items()},
+        limit=limit,
+        min_sine=min_sine,
+    )
+
+
+def _closed_forms(robot: gpm.Robot, theta: np.ndarray, limit: float) -> dict[str, np.ndarray]:
+    """Every map at the poses theta (N, 6) (module docstring)."""
+    Ga = kin.jacobian_rows(robot.params, theta)[:, :3]  # (N, 3, 2)
+    n = kin.null_direction(theta)  # (N, 3)
+    sv = np.linalg.svd(Ga, compute_uv=False)  # (N, 2)
+    pair = np.stack([np.linalg.cond(Ga[:, [i, k]]) for i, k in ((1, 2), (0, 2), (0, 1))], axis=1)
+    # facet normals of the zonotope sum t_i g_i: u_j orthogonal to g_j; support sum_i |u_j . g_i|
+    u = np.stack([-Ga[..., 1], Ga[..., 0]], axis=-1)
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    support = np.abs(np.einsum("njc,nic->nji", u, Ga)).sum(axis=2)  # (N, 3): per facet j
+    a = np.abs(n)
+    return {
+        "cond_active": sv[:, 0] / sv[:, 1],
+        "cond_pair": pair,
+        "null_share": a,
+        "minnorm_peak": 1.0 / sv[:, 1],
+        "minmax_peak": 1.0 / support.min(axis=1),
+        "preload": limit * a.min(axis=1) / a.max(axis=1),
+    }
