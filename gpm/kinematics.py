@@ -5,8 +5,10 @@ i reaches the end-effector point O = A_i + l e(ta_i) + l e(tb_i), with e(t) = (c
 Its 2x2 Jacobian is J_i = l [e'(ta_i), e'(tb_i)], e'(t) = (-sin t, cos t), with
 det J_i = l^2 sin(tb_i - ta_i); the chain is at an inverse singularity (stretched or folded)
 when that sine vanishes. Inverting J_i gives the rows of the velocity map G (dtheta = G dp),
-written once in :func:`jacobian_rows`; the null direction of the active rows, the internal force
-of the redundant actuation, in :func:`null_direction`; the reach of eq 2 in :func:`check_reach`.
+written once in :func:`jacobian_rows`; the chains' accelerations (eq 4 twice differentiated) in
+:func:`centripetal`, :func:`tip_accelerations` and :func:`joint_accelerations`; the null
+direction of the active rows, the internal force of the redundant actuation, in
+:func:`null_direction`; the reach of eq 2 in :func:`check_reach`.
 The forward kinematics from the three encoders is :mod:`gpm.forward_kinematics`.
 """
 
@@ -206,6 +208,61 @@ def null_direction(theta: np.ndarray) -> np.ndarray:
     return n * (sign / np.linalg.norm(n, axis=1))[:, None]
 
 
+def centripetal(params: RobotParams, theta: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+    """The velocity-product part of each chain's tip acceleration (N, 3, 2) [m/s^2].
+
+    O_i = A_i + l e(ta_i) + l e(tb_i) (eq 4) twice differentiated is
+    ddO_i = J_i ddq_i + c_i with c_i = -l (e(ta_i) dta_i^2 + e(tb_i) dtb_i^2), J_i ddq_i =
+    l (e'(ta_i) ddta_i + e'(tb_i) ddtb_i); so d^2 H / dt^2 = A ddtheta + dA dtheta (eq 18) has
+    dA dtheta = (c_1 - c_2, c_1 - c_3).
+
+    Args:
+        params: Geometry.
+        theta: Angles (N, 6) [rad].
+        dtheta: Velocities (N, 6) [rad/s].
+    """
+    e = np.stack([np.cos(theta), np.sin(theta)], axis=-1)  # (N, 6, 2)
+    w2 = dtheta[..., None] ** 2
+    return -params.length * (e[:, :3] * w2[:, :3] + e[:, 3:] * w2[:, 3:])
+
+
+def tip_accelerations(
+    params: RobotParams, theta: np.ndarray, dtheta: np.ndarray, ddtheta: np.ndarray
+) -> np.ndarray:
+    """Accelerations ddO_i = J_i ddq_i + c_i of the three chain ends (N, 3, 2) [m/s^2] (eq 4
+    twice differentiated, :func:`centripetal`); all three equal ddp on the closed mechanism."""
+    de = np.stack([-np.sin(theta), np.cos(theta)], axis=-1) * ddtheta[..., None]  # e'(t) ddt
+    return params.length * (de[:, :3] + de[:, 3:]) + centripetal(params, theta, dtheta)
+
+
+def joint_accelerations(
+    params: RobotParams,
+    theta: np.ndarray,
+    dtheta: np.ndarray,
+    ddp: np.ndarray,
+    G: np.ndarray | None = None,
+) -> np.ndarray:
+    """ddtheta (N, 6) [rad/s^2] of the closed mechanism whose end-effector accelerates by ddp (N, 2).
+
+    Each chain: ddq_i = J_i^-1 (ddp - c_i) (:func:`centripetal`), i.e. ddtheta = G w with w_i
+    = ddp - c_i that chain's corrected acceleration (rows of :func:`jacobian_rows`). With dtheta
+    on the closure (A dtheta = 0) the result satisfies A ddtheta + dA dtheta = 0 (eq 18).
+
+    Args:
+        params: Geometry.
+        theta: Angles (N, 6) [rad].
+        dtheta: Velocities (N, 6) [rad/s].
+        ddp: End-effector accelerations (N, 2) [m/s^2].
+        G: :func:`jacobian_rows` of theta (N, 6, 2), if already computed.
+    """
+    G = jacobian_rows(params, theta) if G is None else G
+    w = ddp[:, None, :] - centripetal(params, theta, dtheta)  # (N, 3, 2)
+    ddtheta = np.empty_like(theta)
+    ddtheta[:, :3] = np.einsum("nij,nij->ni", G[:, :3], w)
+    ddtheta[:, 3:] = np.einsum("nij,nij->ni", G[:, 3:], w)
+    return ddtheta
+
+
 def joint_trajectory(
     params: RobotParams,
     p: np.ndarray,
@@ -216,22 +273,9 @@ def joint_trajectory(
 ) -> JointTrajectory:
     """theta, dtheta, ddtheta from p, dp, ddp analytically (eqs 1-4 differentiated).
 
-    dtheta = G dp, and from J_i ddq_i + dJ_i dq_i = ddp with
-    dJ_i dq_i = -l (e(ta_i) dta_i^2 + e(tb_i) dtb_i^2):
-    ddq_i = J_i^-1 (ddp + l (e(ta_i) dta_i^2 + e(tb_i) dtb_i^2)), i.e. ddtheta = G w with w_i
-    that chain's corrected acceleration.
+    dtheta = G dp, and ddtheta from J_i ddq_i + c_i = ddp (:func:`joint_accelerations`).
     """
     theta = inverse_kinematics(params, p, modes)
     G = velocity_map(params, theta, tol)
     dtheta = np.einsum("nij,nj->ni", G, dp)
-    l = params.length
-    ta, tb = theta[:, :3], theta[:, 3:]
-    dta, dtb = dtheta[:, :3], dtheta[:, 3:]
-    w = ddp[:, None, :] + l * (
-        np.stack([np.cos(ta), np.sin(ta)], -1) * dta[..., None] ** 2
-        + np.stack([np.cos(tb), np.sin(tb)], -1) * dtb[..., None] ** 2
-    )  # (N, 3, 2): chain i's corrected end-effector acceleration
-    ddtheta = np.empty_like(theta)
-    ddtheta[:, :3] = np.einsum("nij,nij->ni", G[:, :3], w)
-    ddtheta[:, 3:] = np.einsum("nij,nij->ni", G[:, 3:], w)
-    return JointTrajectory(theta, dtheta, ddtheta)
+    return JointTrajectory(theta, dtheta, joint_accelerations(params, theta, dtheta, ddp, G))
