@@ -7,17 +7,24 @@
   :class:`Distribution` subclass each, solved exactly on the solution line
   (:mod:`controllers.solution_line`);
 - :func:`compare_distributions` along a trajectory;
-- the controllers' model :data:`NOMINAL` (:class:`NominalModel`).
+- the controllers' model :data:`NOMINAL` (:class:`NominalModel`);
+- beyond the paper: computed torque in joint space (:class:`ComputedTorque`) and in task space
+  (:class:`TaskSpaceComputedTorque`), with SI gains :class:`CTCGains` from a bandwidth and a
+  damping ratio and the end-effector :class:`VelocityObserver`, sharing their torque by any
+  strategy (:mod:`controllers.model_based`).
 
 The paper's experiment runs, tables and figures are the application layer's (:mod:`gpm.app`).
 """
 
 from controllers.augmented_pd import AugmentedPD
 from controllers.comparison import Comparison, StrategyStats, compare_distributions
+from controllers.computed_torque import ComputedTorque
+from controllers.ctc_gains import CTC_GAINS, CTCGains
 from controllers.distribution import SINGULAR_TOL, Distribution, DistributionResult, MotorFailure, Status
 from controllers.feedforward import FeedForward, FeedForwardEquation
 from controllers.gains import PAPER_GAINS, PDGains
 from controllers.minmax import MinMaxDistribution
+from controllers.model_based import ControlStep, ModelBasedController
 from controllers.nominal import NOMINAL, PERFECT, NominalModel
 from controllers.paper_distribution import PaperDistribution
 from controllers.pd import PD
@@ -26,8 +33,11 @@ from controllers.preload import PreloadDistribution
 from controllers.qp import QPDistribution
 from controllers.reference import JointReference
 from controllers.strategies import STRATEGIES, make_distribution
+from controllers.task_space import TaskSpaceComputedTorque
+from controllers.velocity_observer import VelocityObserver
 
 __all__ = [
+    "CTC_GAINS",
     "NOMINAL",
     "PAPER_GAINS",
     "PD",
@@ -35,13 +45,17 @@ __all__ = [
     "SINGULAR_TOL",
     "STRATEGIES",
     "AugmentedPD",
+    "CTCGains",
     "Comparison",
+    "ComputedTorque",
+    "ControlStep",
     "Distribution",
     "DistributionResult",
     "FeedForward",
     "FeedForwardEquation",
     "JointReference",
     "MinMaxDistribution",
+    "ModelBasedController",
     "MotorFailure",
     "NominalModel",
     "PDGains",
@@ -51,6 +65,8 @@ __all__ = [
     "QPDistribution",
     "Status",
     "StrategyStats",
+    "TaskSpaceComputedTorque",
+    "VelocityObserver",
     "compare_distributions",
     "make_distribution",
 ]

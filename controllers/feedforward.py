@@ -107,13 +107,18 @@ class FeedForward:
         self.data = robot.model.createData()
 
     def equations(
-        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike
+        self,
+        theta: npt.ArrayLike,
+        dtheta: npt.ArrayLike,
+        ddtheta: npt.ArrayLike,
+        friction_velocity: npt.ArrayLike | None = None,
     ) -> list[FeedForwardEquation]:
         """Equation (FF) at N desired samples theta, dtheta, ddtheta (N, 6) [rad, rad/s, rad/s^2].
 
         G from :func:`gpm.kinematics.jacobian_rows`, n from :func:`gpm.kinematics.null_direction`,
-        D by Pinocchio's RNEA, f_a by eq 23 (:meth:`gpm.Friction.torque`, exact sign), tau_p by
-        the 2x2 normal equations; all arrays of the records are read-only views.
+        D by Pinocchio's RNEA, f_a by eq 23 (:meth:`gpm.Friction.torque`, exact sign) at the
+        active velocities ``friction_velocity`` (N, 3) [rad/s] (default dtheta's), tau_p by the
+        2x2 normal equations; all arrays of the records are read-only views.
 
         Raises:
             InputError: shapes that differ, NaN or inf.
@@ -127,6 +132,18 @@ class FeedForward:
                 f"theta, dtheta, ddtheta must have equal shapes, got {th.shape}, {dth.shape}, {ddth.shape}",
                 name="theta, dtheta, ddtheta",
             )
+        vf = (
+            dth[:, :3]
+            if friction_velocity is None
+            else as_points(friction_velocity, 3, "friction_velocity")[0]
+        )
+        if vf.shape[0] != th.shape[0]:
+            raise InputError(
+                f"friction_velocity must have shape ({th.shape[0]}, 3), got {vf.shape}",
+                name="friction_velocity",
+                value=friction_velocity,
+                expected=f"({th.shape[0]}, 3)",
+            )
         robot = self.robot
         sines = kin.check_regular(th, robot.singular_tol)
         G = kin.jacobian_rows(robot.params, th, sines)  # (N, 6, 2)
@@ -134,7 +151,7 @@ class FeedForward:
         model, data = robot.model, self.data
         q, v, a = robot.to_q(th), robot.to_q(dth), robot.to_q(ddth)
         D = robot.tau_from_pin(np.array([pin.rnea(model, data, *x) for x in zip(q, v, a, strict=True)]))
-        f = self.friction_model.torque(dth[:, :3], self.board)  # eq 33 [N m]
+        f = self.friction_model.torque(vf, self.board)  # eq 33 [N m]
         b = np.einsum("nij,ni->nj", G, D) + np.einsum("nij,ni->nj", Ga, f)
         gram = np.einsum("nij,nik->njk", Ga, Ga)
         tau_p = np.einsum("nij,nj->ni", Ga, np.linalg.solve(gram, b[..., None])[..., 0])
@@ -143,9 +160,14 @@ class FeedForward:
         return [FeedForwardEquation(*row) for row in zip(*arrays, strict=True)]
 
     def __call__(
-        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, ddtheta: npt.ArrayLike
+        self,
+        theta: npt.ArrayLike,
+        dtheta: npt.ArrayLike,
+        ddtheta: npt.ArrayLike,
+        friction_velocity: npt.ArrayLike | None = None,
     ) -> FeedForwardEquation:
-        """Equation (FF) of one sample (each (6,)), validated.
+        """Equation (FF) of one sample (each (6,); ``friction_velocity`` (3,) [rad/s], default
+        dtheta[:3], as in :meth:`equations`), validated.
 
         Raises:
             InputError: wrong shape or non-finite value, or theta off the loop closure.
@@ -153,4 +175,9 @@ class FeedForward:
         """
         th = self.robot.check_closure(theta)
         dth, ddth = as_array(dtheta, (6,), "dtheta"), as_array(ddtheta, (6,), "ddtheta")
-        return self.equations(th[None], dth[None], ddth[None])[0]
+        vf = (
+            None
+            if friction_velocity is None
+            else as_array(friction_velocity, (3,), "friction_velocity")[None]
+        )
+        return self.equations(th[None], dth[None], ddth[None], vf)[0]

@@ -21,6 +21,9 @@ from gpm.validation import in_range, positive
 class JointReference:
     """theta_d, dtheta_d, ddtheta_d (N + 1, 6) on the control grid; row N is the final hold.
 
+    The end-effector reference of the same rows is ``p_d``, ``dp_d``, ``ddp_d`` (N + 1, 2)
+    [m, m/s, m/s^2] (the hold row: the last point at rest); ``p`` (N, 2) holds the N points alone.
+
     Row k holds the desired motion at t_k + offset, t_k = t_0 + k period (k < N). A trajectory
     with a ``sample(t) -> (p, dp, ddp)`` method (``gpm.trajectories.Trajectory``) is sampled
     exactly; otherwise its t, p, dp, ddp are interpolated linearly (clamped at the ends) when the
@@ -68,6 +71,9 @@ class JointReference:
             check_workspace(robot, trajectory)  # the margin every consumer of a reference gets
         jt = robot.joint_trajectory(p, dp, ddp)
         self.p = p
+        self.p_d = np.vstack([p, p[-1]])
+        self.dp_d = np.vstack([dp, np.zeros(2)])
+        self.ddp_d = np.vstack([ddp, np.zeros(2)])
         self.theta = np.vstack([jt.theta, jt.theta[-1]])
         self.dtheta = np.vstack([jt.dtheta, np.zeros(6)])
         self.ddtheta = np.vstack([jt.ddtheta, np.zeros(6)])
