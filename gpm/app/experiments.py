@@ -1,7 +1,9 @@
 """The paper's experiments (section 5.3) on the simulated GPM2002: the entry functions of the CLI.
 
 - :func:`track`: one trajectory under one controller ("pd", "apd", "apd-qp", or "apd-<strategy>"
-  for any strategy of :data:`controllers.distribution.STRATEGIES`), scored by eq 34;
+  for any strategy of :data:`controllers.distribution.STRATEGIES`; the computed-torque "ctc",
+  "ctc-task" and their "-<strategy>" forms; a user's ControllerSpec:
+  :mod:`gpm.app.controller_specs`), scored by eq 34;
 - :func:`reproduce_tracking`: the four experiments of Tables 3-4 with pd, apd and apd-qp, and
   :func:`tracking_table` to print them beside the paper's :data:`PAPER_RMSE_MM`;
 - :func:`distribute`: the distribution comparison of :func:`controllers.compare_distributions` on
@@ -26,19 +28,19 @@ from typing import Any
 import numpy as np
 
 from controllers import (
+    CTC_GAINS,
     NOMINAL,
     PAPER_GAINS,
-    PD,
     STRATEGIES,
-    AugmentedPD,
     Comparison,
+    CTCGains,
     MotorFailure,
     NominalModel,
     PDGains,
     compare_distributions,
-    make_distribution,
 )
 from gpm import PRESETS, InputError, PlantParams, Robot, Trajectory, simulate
+from gpm.app.controller_specs import ControllerSpec, make_controller
 from gpm.app.tracking_run import TrackingRun
 from gpm.trajectory_specs import SPEC_HELP, parse_trajectory
 
@@ -84,22 +86,9 @@ def describe(trajectory: str | Trajectory) -> tuple[str, Trajectory, str, float 
     )
 
 
-def _strategy(controller: str) -> str | None:
-    """None for "pd"/"apd", the strategy name of "apd-<strategy>" ("apd-paper" is eq 32 too)."""
-    if controller in ("pd", "apd"):
-        return None
-    head, _, name = controller.partition("-")
-    if head != "apd" or name not in STRATEGIES:
-        valid = ", ".join(["pd", "apd"] + [f"apd-{s}" for s in STRATEGIES])
-        raise InputError(
-            f"unknown controller {controller!r}; valid: {valid}", name="controller", value=controller
-        )
-    return name
-
-
 def track(
     trajectory: str | Trajectory,
-    controller: str,
+    controller: str | ControllerSpec,
     *,
     truth: Robot | None = None,
     nominal: NominalModel = NOMINAL,
@@ -108,6 +97,7 @@ def track(
     failure: MotorFailure | None = None,
     lead: float = 0.0,
     seed: int = 0,
+    ctc_gains: CTCGains = CTC_GAINS,
 ) -> TrackingRun:
     """Simulate ``trajectory`` under ``controller`` (module docstring) and score it by eq 34.
 
@@ -115,7 +105,9 @@ def track(
 
     Args:
         trajectory: A preset name of :data:`EXPERIMENTS` or a ``gpm.Trajectory``.
-        controller: "pd", "apd" (eq 32), "apd-qp", or "apd-<strategy>".
+        controller: "pd", "apd" (eq 32), "apd-qp", "apd-<strategy>", "ctc", "ctc-task",
+            "ctc[-task]-<strategy>" (:mod:`gpm.app.controller_specs`), or a user's
+            :class:`gpm.app.controller_specs.ControllerSpec`.
         truth: The true mechanism (default ``gpm.Robot()``).
         nominal: The controllers' model relative to the truth (default :data:`NOMINAL`).
         plant: True plant parameters (default ``gpm.PlantParams()``); its board is the controllers'.
@@ -123,30 +115,19 @@ def track(
         failure: A motor failing (needs a strategy that honours it: qp, preload, minmax).
         lead: Feed-forward lead [s] of :class:`AugmentedPD` (0: the paper's eq 31).
         seed: Simulation seed.
+        ctc_gains: Gains of the computed-torque controllers (SI; default :data:`CTC_GAINS`).
 
     Raises:
         InputError: unknown trajectory or controller, or a failure with pd / apd.
     """
     name, ref, shape, speed = describe(trajectory)
-    strategy = _strategy(controller)
     truth = Robot() if truth is None else truth
     plant = PlantParams() if plant is None else plant
-    if failure is not None and strategy is None:
-        raise InputError(
-            f"a failed motor needs an apd-<strategy> controller, not {controller!r}",
-            name="controller",
-            value=controller,
-        )
     robot = nominal.robot(truth)
     friction = nominal.friction_of(plant.friction)
-    if controller == "pd":
-        ctl: PD = PD(ref, robot, plant.board, gains)
-    else:
-        dist = None
-        if strategy is not None:
-            limit = plant.torque_limit
-            dist = make_distribution(strategy, robot, plant.board, friction, limit=limit, failure=failure)
-        ctl = AugmentedPD(ref, robot, plant.board, friction, gains, dist, lead=lead)
+    ctl, label = make_controller(
+        controller, ref, robot, plant, friction, gains=gains, ctc_gains=ctc_gains, failure=failure, lead=lead
+    )
     theta0 = truth.inverse_kinematics(ref.p[0])
     dtheta0 = truth.velocity_map(theta0) @ ref.dp[0]
     t0 = time.perf_counter()
@@ -164,7 +145,7 @@ def track(
         trajectory=shape,
         speed=speed,
         preset=name,
-        controller=controller,
+        controller=label,
         rmse_m=res.rmse(ref),
         max_error_m=float(np.max(np.hypot(err[:, 0], err[:, 1]))),
         peak_torque_nm=tuple(float(x) for x in np.abs(tau).max(axis=0)),
