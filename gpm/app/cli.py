@@ -8,6 +8,9 @@ first (an unwritable ``--out``). The subcommands are defined in :mod:`gpm.app.co
 - ``info``: the model's figures at the centre of the paper's circle;
 - ``track``: one experiment under one controller (RMSE of eq 34, figures with ``--out``);
 - ``distribute``: the torque-distribution comparison along a trajectory;
+- ``compare``: controllers (pd, apd, apd-qp, ctc, ctc-task, ...) compared on trajectories, with the
+  sensitivity to model error (:mod:`gpm.app.compare_command`);
+- ``animate``: one run replayed as a GIF or MP4 (:mod:`gpm.app.animate_command`);
 - ``identify``: a simulated identification run (or a real log, ``--log``), both methods;
 - ``reproduce``: the paper's four experiments x (pd, apd, apd-qp), the distribution comparison,
   the identification, and the figures into ``--out``;

@@ -13,8 +13,10 @@ import numpy as np
 import controllers
 import gpm
 import identification
+from gpm.app.animate_command import register_animate
 from gpm.app.cli_common import add_parser as _add
 from gpm.app.cli_common import emit, model_options, nominal_model, output_dir, progress
+from gpm.app.compare_command import register_compare
 from gpm.trajectory_specs import SPEC_HELP
 
 
@@ -190,6 +192,8 @@ REGISTRY: tuple[Callable[[Any], None], ...] = (
     register_info,
     register_track,
     register_distribute,
+    register_compare,
+    register_animate,
     register_identify,
     register_reproduce,
     register_bench,
