@@ -22,9 +22,9 @@ docs/controllers-beyond-the-paper.md):
   encoder count is r = 2 pi / 2^17 = 4.8e-5 rad; forward kinematics turns the quantization into
   about 3-4e-6 m rms at the end-effector, the observer into 267 x 3.4e-6 = 9e-4 m/s of velocity
   noise (a raw difference: sqrt(2) / T x 3.4e-6 = 2.4e-3 m/s), the closed loop into about
-  7.4e4 x 3.4e-6 = 0.25 m/s^2 rms of commanded acceleration. At rest that is 0.01-0.10 N m rms
-  per motor, what the paper's PD gains give on the same plant (0.08-0.10 N m); at wn = 150 rad/s
-  (wo = 450 rad/s) it is 2.5 times more.
+  7.4e4 x 3.4e-6 = 0.25 m/s^2 rms of commanded acceleration. Holding a point, the torques'
+  standard deviation is then at most 0.10 N m, as with the paper's PD gains on the same plant;
+  at wn = 150 rad/s (wo = 450 rad/s) it is 2.4 times more, at 200 rad/s 4.3 times.
 """
 
 from __future__ import annotations

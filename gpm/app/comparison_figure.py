@@ -16,6 +16,8 @@ def plot_controller_comparison(comparison: ControllerComparison, path: str | Pat
     """Top: RMSE (eq 34) [mm] of every controller on every trajectory (log scale), the paper's
     Tables 3-4 as black ticks on its PD and augmented PD; bottom: RMSE against the mass/inertia
     mismatch [%], one panel per trajectory. Returns the path written."""
+    from matplotlib.ticker import NullFormatter
+
     rows = comparison.rows
     trajs = list(dict.fromkeys(r.trajectory for r in rows))
     ctls = list(dict.fromkeys(r.controller for r in rows))
@@ -41,8 +43,10 @@ def plot_controller_comparison(comparison: ControllerComparison, path: str | Pat
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8, ncol=len(ctls))
     ms = 100 * np.asarray(comparison.mismatches)
+    first = None
     for i, t in enumerate(trajs):
-        sub = fig.add_subplot(grid[1, i])
+        sub = fig.add_subplot(grid[1, i], sharey=first)
+        first = sub if first is None else first
         for c in ctls:
             r = by.get((t, c))
             if r is not None and len(ms):
@@ -50,11 +54,15 @@ def plot_controller_comparison(comparison: ControllerComparison, path: str | Pat
                     ms, [r.sensitivity[m] * 1e3 for m in comparison.mismatches], marker="o", ms=3, label=c
                 )
         sub.set_yscale("log")
+        sub.yaxis.set_minor_formatter(NullFormatter())
         sub.set_title(t, fontsize=9)
-        sub.set_xlabel("mass, inertia error [%]")
-        sub.grid(alpha=0.3)
+        sub.set_xlabel("model error [%]", fontsize=8)
+        sub.tick_params(labelsize=8)
+        sub.grid(alpha=0.3, which="both")
         if i == 0:
-            sub.set_ylabel("RMSE [mm]")
+            sub.set_ylabel("RMSE [mm] vs mass, inertia error")
+        else:
+            sub.tick_params(labelleft=False)
     out = Path(path)
     fig.savefig(out, dpi=120)
     return out
