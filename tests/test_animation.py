@@ -10,6 +10,7 @@ end-effector to the closure drift of the plant (below 1e-6 m).
 from __future__ import annotations
 
 import json
+import shutil
 
 import closed_form as cf
 import numpy as np
@@ -18,7 +19,6 @@ from PIL import Image
 
 import gpm
 from gpm import InputError
-from gpm.app import animation
 from gpm.app.animation import Replay, animate
 from gpm.app.cli import main
 from gpm.app.experiments import track
@@ -73,7 +73,7 @@ def test_the_gif_is_readable_with_one_image_per_frame(run, tmp_path):
 
 def test_mp4_without_ffmpeg_falls_back_to_a_gif(run, tmp_path, monkeypatch):
     res, ref = run
-    monkeypatch.setattr(animation.shutil, "which", lambda name: None)
+    monkeypatch.setattr(shutil, "which", lambda name: None)  # no ffmpeg on the PATH
     path = animate(res, tmp_path / "run.mp4", ref, fps=20.0)
     assert path == tmp_path / "run.gif" and path.exists()
     with pytest.raises(InputError, match=r"\.gif or \.mp4"):

@@ -185,8 +185,14 @@ def compare_controllers(
     if len(set(labels)) != len(labels):
         raise InputError(f"controller labels must differ, got {labels}", name="controllers", value=labels)
     ms = tuple(in_range("mismatch", m, 0.0, 1.0, "", meaning="a fraction: 0.05 is 5 %") for m in mismatches)
-    options = dict(truth=Robot() if truth is None else truth, plant=plant, gains=gains, ctc_gains=ctc_gains)
-    options["seed"] = seed
+    truth = Robot() if truth is None else truth
+    options: dict[str, Any] = {
+        "truth": truth,
+        "plant": plant,
+        "gains": gains,
+        "ctc_gains": ctc_gains,
+        "seed": seed,
+    }
     rows = []
     total = len(trajectories) * len(controllers) * (1 + len(ms))
     done = 0
