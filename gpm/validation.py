@@ -75,6 +75,9 @@ def as_points(
     Returns:
         The array with a leading batch axis, and whether the input had one.
     """
+    if type(x) is np.ndarray and x.dtype.kind == "f" and x.ndim in (1, 2) and x.shape[-1] == width and x.size:
+        if math.isfinite(x.sum()):  # hot loops: no copy
+            return (x[None] if x.ndim == 1 else x).astype(float, copy=False), x.ndim == 2
     expected = f"shape ({width},) or (N, {width})"
     arr = _numeric(x, name, expected, error).astype(float)
     if arr.ndim not in (1, 2) or arr.shape[-1] != width or arr.size == 0:
