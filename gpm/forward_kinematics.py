@@ -59,36 +59,40 @@ def forward_kinematics(params: RobotParams, theta_a: np.ndarray, modes: np.ndarr
     base = np.asarray(params.base)
     B = elbows(params, ta)  # (N, 3, 2)
     n = ta.shape[0]
+    I, J, K = np.array(PAIRS)[:, 0], np.array(PAIRS)[:, 1], 3 - np.array(PAIRS).sum(axis=1)
+    Bi, Bj, Bk = B[:, I], B[:, J], B[:, K]  # (N, 3 pairs, 2)
+    chord = Bj - Bi
+    h = 0.5 * np.hypot(chord[..., 0], chord[..., 1])
+    valid = (h <= l) & (h >= 1e-12)
+    hs = np.where(valid, h, 1.0)
+    s = np.sqrt(np.maximum(l * l - hs * hs, 0.0))
+    normal = np.stack([-chord[..., 1], chord[..., 0]], axis=-1) / (2.0 * hs[..., None])
+    # both intersections of every pair: (N, 3 pairs, 2 signs, 2)
+    O = (
+        0.5 * (Bi + Bj)[:, :, None]
+        + np.array([1.0, -1.0])[None, None, :, None] * (s[..., None] * normal)[:, :, None]
+    )
 
-    def bends_as_mode(o: np.ndarray, c: int) -> np.ndarray:
-        a, r = B[:, c] - base[c], o - B[:, c]
-        bend = a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]  # l^2 sin(tb_c - ta_c)
-        return (np.sign(bend) == -modes[c]) | (np.abs(bend) < 1e-15)
+    def bends_as_mode(Bc: np.ndarray, c: np.ndarray) -> np.ndarray:
+        """Chain c bends as its mode says: sign(l^2 sin(tb_c - ta_c)) = -m_c (or it is straight)."""
+        a, r = (Bc - base[c])[:, :, None], O - Bc[:, :, None]
+        bend = a[..., 0] * r[..., 1] - a[..., 1] * r[..., 0]
+        return (np.sign(bend) == -modes[c][None, :, None]) | (np.abs(bend) < 1e-15)
 
-    best_q, best_o = np.full(n, -1.0), np.zeros((n, 2))
-    best_r, best_pair = np.zeros(n), np.zeros((n, 2), dtype=int)
-    for i, j in PAIRS:
-        k = 3 - i - j
-        chord = B[:, j] - B[:, i]
-        h = 0.5 * np.hypot(chord[:, 0], chord[:, 1])
-        valid = (h <= l) & (h >= 1e-12)
-        hs = np.where(valid, h, 1.0)
-        s = np.sqrt(np.maximum(l * l - hs * hs, 0.0))
-        normal = np.stack([-chord[:, 1], chord[:, 0]], axis=1) / (2.0 * hs[:, None])
-        mid = 0.5 * (B[:, i] + B[:, j])
-        chosen, res = np.zeros((n, 2)), np.full(n, np.inf)
-        for sign in (1.0, -1.0):
-            o = mid + sign * s[:, None] * normal
-            rk = np.abs(np.hypot(*(o - B[:, k]).T) - l)
-            ok = valid & bends_as_mode(o, i) & bends_as_mode(o, j) & (rk < res)
-            chosen[ok], res[ok] = o[ok], rk[ok]
-        found = np.isfinite(res)
-        ri, rj = chosen - B[:, i], chosen - B[:, j]
-        # distal links Lb_i, Lb_j: conditioning |sin| of the angle between them
-        quality = np.where(found, np.abs(ri[:, 0] * rj[:, 1] - ri[:, 1] * rj[:, 0]) / (l * l), -1.0)
-        better = quality > best_q
-        best_q[better], best_o[better], best_r[better] = quality[better], chosen[better], res[better]
-        best_pair[better] = (i, j)
+    rk = np.abs(np.hypot(*np.moveaxis(O - Bk[:, :, None], -1, 0)) - l)  # the third chain's misfit
+    ok = valid[..., None] & bends_as_mode(Bi, I) & bends_as_mode(Bj, J)
+    rk = np.where(ok, rk, np.inf)
+    sign = np.argmin(rk, axis=2)  # the assembly the redundant chain confirms (ties: the first)
+    rows, pairs = np.arange(n)[:, None], np.arange(3)[None, :]
+    chosen, res = O[rows, pairs, sign], rk[rows, pairs, sign]  # (N, 3, 2), (N, 3)
+    ri, rj = chosen - Bi, chosen - Bj
+    # distal links Lb_i, Lb_j: conditioning |sin| of the angle between them
+    quality = np.where(
+        np.isfinite(res), np.abs(ri[..., 0] * rj[..., 1] - ri[..., 1] * rj[..., 0]) / (l * l), -1.0
+    )
+    pick = np.argmax(quality, axis=1)  # the best-conditioned pair (ties: the first)
+    best_q, best_o, best_r = quality[np.arange(n), pick], chosen[np.arange(n), pick], res[np.arange(n), pick]
+    best_pair = np.array(PAIRS)[pick]
     where = "" if single else " at sample {m}"
     if np.any(best_q < 0):
         m = int(np.argmax(best_q < 0))
