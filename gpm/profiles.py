@@ -30,10 +30,11 @@ def t_curve(t: np.ndarray, length: float, vmax: float, amax: float) -> tuple[np.
     T = 2 * ta + tc
     s, ds, dds = np.empty_like(t), np.empty_like(t), np.empty_like(t)
     acc, cru, dec, end = t < ta, (t >= ta) & (t < ta + tc), (t >= ta + tc) & (t < T), t >= T
-    s[acc], ds[acc], dds[acc] = 0.5 * amax * t[acc] ** 2, amax * t[acc], amax
+    # the speeds are clamped to v_p: amax (T - t) rounds above it by ~amax ulp(T) where T is large
+    s[acc], ds[acc], dds[acc] = 0.5 * amax * t[acc] ** 2, np.minimum(amax * t[acc], vp), amax
     s[cru], ds[cru], dds[cru] = 0.5 * vp * ta + vp * (t[cru] - ta), vp, 0.0
     r = T - t[dec]
-    s[dec], ds[dec], dds[dec] = length - 0.5 * amax * r**2, amax * r, -amax
+    s[dec], ds[dec], dds[dec] = length - 0.5 * amax * r**2, np.minimum(amax * r, vp), -amax
     s[end], ds[end], dds[end] = length, 0.0, 0.0
     return s, ds, dds
 

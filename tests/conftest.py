@@ -15,6 +15,7 @@ Strategies (import them with ``from conftest import reachable_points, ...``):
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -22,6 +23,10 @@ from hypothesis import HealthCheck, assume, settings
 from hypothesis import strategies as st
 
 import gpm
+
+# CI runs the same examples every time (HYPOTHESIS_PROFILE=ci, .ci/run); a local run explores anew
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 PROPERTY = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
