@@ -20,7 +20,8 @@ from controllers.augmented_pd import AugmentedPD
 from controllers.comparison import Comparison, StrategyStats, compare_distributions
 from controllers.computed_torque import ComputedTorque
 from controllers.ctc_gains import CTC_GAINS, CTCGains
-from controllers.distribution import SINGULAR_TOL, Distribution, DistributionResult, MotorFailure, Status
+from controllers.distribution import SINGULAR_TOL, Distribution, MotorFailure
+from controllers.distribution_result import DistributionResult, Status
 from controllers.feedforward import FeedForward, FeedForwardEquation
 from controllers.gains import PAPER_GAINS, PDGains
 from controllers.minmax import MinMaxDistribution

@@ -15,7 +15,8 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from controllers.distribution import Distribution, DistributionResult
+from controllers.distribution import Distribution
+from controllers.distribution_result import DistributionResult
 from controllers.feedforward import FeedForward
 from controllers.gains import PAPER_GAINS, PDGains
 from controllers.pd import PD

@@ -36,7 +36,8 @@ import numpy as np
 import numpy.typing as npt
 
 from controllers.ctc_gains import CTC_GAINS, CTCGains
-from controllers.distribution import Distribution, DistributionResult
+from controllers.distribution import Distribution
+from controllers.distribution_result import DistributionResult
 from controllers.reference import JointReference
 from controllers.strategies import make_distribution
 from controllers.velocity_observer import VelocityObserver

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import time
 
-from controllers.distribution import Distribution, DistributionResult, Status
+from controllers.distribution import Distribution
+from controllers.distribution_result import DistributionResult, Status
 from controllers.feedforward import FeedForwardEquation
 
 

@@ -46,7 +46,8 @@ import numpy as np
 import numpy.typing as npt
 
 from controllers import solution_line as line
-from controllers.distribution import SINGULAR_TOL, DistributionResult, MotorFailure, Status
+from controllers.distribution import SINGULAR_TOL, MotorFailure
+from controllers.distribution_result import DistributionResult, Status
 from controllers.feedforward import FeedForwardEquation
 from controllers.qp import QPDistribution
 from gpm import Board, Friction, Robot

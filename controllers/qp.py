@@ -24,7 +24,8 @@ import numpy.typing as npt
 import proxsuite
 
 from controllers import solution_line as line
-from controllers.distribution import SINGULAR_TOL, Box, Distribution, DistributionResult, MotorFailure, Status
+from controllers.distribution import SINGULAR_TOL, Distribution, MotorFailure
+from controllers.distribution_result import Box, DistributionResult, Status
 from controllers.feedforward import FeedForwardEquation
 from gpm import Board, Friction, InputError, Robot
 from gpm.validation import choice, integer, per_motor, positive
