@@ -10,19 +10,18 @@ calls the strategy, whose state (rate limit, failed motor) follows the step's ti
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import numpy.typing as npt
 
+from controllers.command import board_command, control_inputs
 from controllers.distribution import Distribution
 from controllers.distribution_result import DistributionResult
 from controllers.feedforward import FeedForward
 from controllers.gains import PAPER_GAINS, PDGains
 from controllers.pd import PD
 from controllers.reference import JointReference
-from controllers.strategies import make_distribution
-from gpm import TABLE2, Board, Friction, InputError, Robot
+from controllers.strategies import resolve_distribution
+from gpm import TABLE2, Board, Friction, Robot
 from gpm.validation import in_range
 
 
@@ -69,24 +68,14 @@ class AugmentedPD(PD):
         super().__init__(trajectory, robot, board, gains, derivative)
         self.lead = in_range("lead", lead, 0.0, self.board.period, "s", closed=(True, True))
         self.friction = TABLE2 if friction is None else friction
-        if isinstance(distribution, str):
-            distribution = make_distribution(distribution, robot, self.board, self.friction)
         if distribution is not None:
-            if not isinstance(distribution, Distribution):
-                raise InputError(
-                    f"distribution must be None, a strategy name or a Distribution, got {distribution!r}",
-                    name="distribution",
-                    value=distribution,
-                )
-            ff = distribution.feedforward
-            if ff.robot is not robot or ff.board != self.board or ff.friction_model != self.friction:
-                raise InputError(
-                    "a Distribution given to AugmentedPD must use the controller's robot, board and friction",
-                    name="distribution",
-                    value=distribution,
-                )
+            distribution = resolve_distribution(distribution, robot, self.board, self.friction)
         self._distribution = distribution
-        self.feedforward = FeedForward(robot, self.board, self.friction) if distribution is None else ff
+        self.feedforward = (
+            FeedForward(robot, self.board, self.friction)
+            if distribution is None
+            else distribution.feedforward
+        )
         self.ff_reference = (
             self.reference
             if self.lead == 0.0
@@ -98,7 +87,6 @@ class AugmentedPD(PD):
         self._paper = (
             [tuple(eq.paper_torque().tolist()) for eq in self.equations] if distribution is None else None
         )
-        self._k = float(self.board.k)
         self._failure = None if distribution is None else distribution.failure
         self.last: DistributionResult | None = None
         self.statuses: dict[str, int] = {}
@@ -128,19 +116,9 @@ class AugmentedPD(PD):
         return res.tau
 
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
+        t, y = control_inputs(t, theta_a)
         k = self.reference.index(t)
-        u1, u2, u3 = self._feedback(t, theta_a, k)
-        if self._paper is not None:
-            f1, f2, f3 = self._paper[k]
-        else:
-            f1, f2, f3 = self.feedforward_torque(t, k).tolist()
-        kk = self._k
-        u = np.array((u1 + kk * f1, u2 + kk * f2, u3 + kk * f3))  # eq 31
-        if not math.isfinite(u1 + u2 + u3 + f1 + f2 + f3):
-            raise InputError(
-                f"non-finite command {u} at t={t} s from theta_a={theta_a!r}", name="theta_a", value=theta_a
-            )
-        failure = self._failure
-        if failure is not None and t >= failure.time:
-            u[failure.motor] = 0.0  # a failed motor gives no torque: feedback included
-        return u
+        feedback = np.array(self._feedback(t, y, k))
+        tau = self._paper[k] if self._paper is not None else self.feedforward_torque(t, k)
+        u = feedback + self.board.to_command(tau)  # eq 31: Kp e + Kd de + k (D + f / k)
+        return board_command(u, t, y, self._failure)

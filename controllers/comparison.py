@@ -135,6 +135,13 @@ def _strategies(
     limit: npt.ArrayLike | None,
     options: Mapping[str, Mapping[str, object]],
 ) -> dict[str, Distribution]:
+    if isinstance(strategies, str) or not isinstance(strategies, Sequence):
+        raise InputError(
+            f"strategies must be a sequence of names or Distributions, got {strategies!r}",
+            name="strategies",
+            value=strategies,
+            expected=f"e.g. [{', '.join(map(repr, STRATEGIES))}]",
+        )
     out: dict[str, Distribution] = {}
     for s in strategies:
         if isinstance(s, str):

@@ -74,23 +74,35 @@ class MotorFailure:
 
 
 def weight_matrix(weights: npt.ArrayLike | None) -> np.ndarray | None:
-    """W of the cost tau^T W tau: None (identity), (3,) positive diagonal or (3, 3) SPD, else InputError."""
+    """W of the cost tau^T W tau: None (identity), (3,) positive diagonal or (3, 3) symmetric
+    positive definite, scaled to a largest eigenvalue of 1 (the optimum does not depend on the
+    scale, and W = c I then gives tau_p exactly whatever c); else :class:`gpm.InputError`."""
     if weights is None:
         return None
     expected = "3 positive values or a 3x3 symmetric positive definite matrix"
-    try:
-        W = as_array(weights, np.shape(weights), "weights")  # type: ignore[arg-type]
-    except InputError as exc:
-        raise InputError(
-            f"weights={weights!r} must be {expected}", name="weights", value=weights, expected=expected
-        ) from exc
-    if W.shape == (3,):
-        W = np.diag(W)
-    if W.shape != (3, 3) or not np.allclose(W, W.T) or np.linalg.eigvalsh(W).min() <= 0:
-        raise InputError(
+
+    def refuse(cause: Exception | None = None) -> InputError:
+        err = InputError(
             f"weights={weights!r} must be {expected}", name="weights", value=weights, expected=expected
         )
-    return W
+        err.__cause__ = cause
+        return err
+
+    try:
+        W = np.array(as_array(weights, np.shape(weights), "weights"))  # type: ignore[arg-type]
+    except (InputError, ValueError) as exc:  # ragged nested lists: numpy's ValueError from np.shape
+        raise refuse(exc) from exc
+    if W.shape == (3,):
+        W = np.diag(W)
+    if W.shape != (3, 3):
+        raise refuse()
+    scale = float(np.abs(W).max())
+    if not scale > 0 or not np.allclose(W, W.T, rtol=1e-12, atol=1e-12 * scale):
+        raise refuse()
+    eig = np.linalg.eigvalsh(0.5 * (W + W.T) / scale)
+    if not eig.min() > 1e-12 * eig.max():
+        raise refuse()
+    return 0.5 * (W + W.T) / (scale * eig.max())
 
 
 class Distribution:

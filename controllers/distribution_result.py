@@ -30,6 +30,8 @@ class Status(str, Enum):
     """Failed motor near the singularity of the two remaining chains (|n_j| < singular_tol)."""
     NOT_CONVERGED = "not_converged"
     """proxsuite stopped early (``solver="proxsuite"``): the exact line solution is applied."""
+    LIMITS_EXCEEDED = "limits_exceeded"
+    """A strategy that does not enforce the limits (``pinv``) returned torques beyond them."""
 
     def __str__(self) -> str:
         return self.value

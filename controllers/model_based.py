@@ -29,17 +29,17 @@ failed motor's command is zero from its failure time.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
+from controllers.command import board_command, control_inputs
 from controllers.ctc_gains import CTC_GAINS, CTCGains
 from controllers.distribution import Distribution
 from controllers.distribution_result import DistributionResult
 from controllers.reference import JointReference
-from controllers.strategies import make_distribution
+from controllers.strategies import resolve_distribution
 from controllers.velocity_observer import VelocityObserver
 from gpm import TABLE2, Board, Friction, InputError, Robot
 from gpm.validation import as_array, choice
@@ -69,29 +69,6 @@ class ControlStep(NamedTuple):
     ddtheta_r: np.ndarray
     ddp_r: np.ndarray
     result: DistributionResult
-
-
-def resolve_distribution(
-    distribution: str | Distribution, robot: Robot, board: Board, friction: Friction
-) -> Distribution:
-    """A strategy by name (built with its defaults) or a given one on the same robot, board and
-    friction, else :class:`gpm.InputError`."""
-    if isinstance(distribution, str):
-        return make_distribution(distribution, robot, board, friction)
-    if not isinstance(distribution, Distribution):
-        raise InputError(
-            f"distribution must be a strategy name or a controllers.Distribution, got {distribution!r}",
-            name="distribution",
-            value=distribution,
-        )
-    ff = distribution.feedforward
-    if ff.robot is not robot or ff.board != board or ff.friction_model != friction:
-        raise InputError(
-            "a Distribution given to a computed-torque controller must use its robot, board and friction",
-            name="distribution",
-            value=distribution,
-        )
-    return distribution
 
 
 class ModelBasedController:
@@ -186,6 +163,7 @@ class ModelBasedController:
 
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         """Motor commands (3,) [counts] at t [s] from the measured active angles (3,) [rad]."""
+        t, theta_a = control_inputs(t, theta_a)
         k = self.reference.index(t)
         theta, dtheta, p, dp, G = self.state(t, theta_a)
         ddtheta_r, ddp_r = self.acceleration(k, theta, dtheta, p, dp, G)
@@ -196,12 +174,4 @@ class ModelBasedController:
         self.statuses[status] = self.statuses.get(status, 0) + 1
         self._ddp = ddp_r
         self.last = ControlStep(float(t), theta, dtheta, p, dp, ddtheta_r, ddp_r, res)
-        u = self.board.to_command(res.tau)  # eq 24
-        if not math.isfinite(float(u.sum())):
-            raise InputError(
-                f"non-finite command {u} at t={t} s from theta_a={theta_a!r}", name="theta_a", value=theta_a
-            )
-        failure = self._failure
-        if failure is not None and t >= failure.time:
-            u[failure.motor] = 0.0  # a failed motor gives no torque
-        return u
+        return board_command(self.board.to_command(res.tau), t, theta_a, self._failure)  # eq 24

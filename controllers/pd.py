@@ -18,11 +18,10 @@ de = 0 at the first sample after :meth:`reset` (no previous reading: the command
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import numpy.typing as npt
 
+from controllers.command import board_command, control_inputs
 from controllers.gains import PAPER_GAINS, PDGains
 from controllers.reference import JointReference
 from gpm import Board, InputError, Robot
@@ -82,9 +81,9 @@ class PD:
         self._e_prev = (0.0, 0.0, 0.0)
         self._th_prev = (0.0, 0.0, 0.0)
 
-    def _feedback(self, t: float, theta_a: npt.ArrayLike, k: int) -> tuple[float, float, float]:
+    def _feedback(self, t: float, theta_a: np.ndarray, k: int) -> tuple[float, float, float]:
         """Kp e + Kd de [counts] (eqs 29-30) as three floats; scalar arithmetic (hot path)."""
-        y1, y2, y3 = theta_a.tolist() if isinstance(theta_a, np.ndarray) else (float(x) for x in theta_a)
+        y1, y2, y3 = theta_a.tolist()
         r1, r2, r3 = self._ref_rows[k]
         e1, e2, e3 = r1 - y1, r2 - y2, r3 - y3  # eq 30
         t_prev = self._t_prev
@@ -105,11 +104,5 @@ class PD:
 
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         """Motor commands (3,) [counts] at t [s] from the measured active angles (3,) [rad]."""
-        u1, u2, u3 = self._feedback(t, theta_a, self.reference.index(t))
-        if not math.isfinite(u1 + u2 + u3):
-            raise InputError(
-                f"non-finite command {(u1, u2, u3)} at t={t} s from theta_a={theta_a!r}",
-                name="theta_a",
-                value=theta_a,
-            )
-        return np.array((u1, u2, u3))
+        t, y = control_inputs(t, theta_a)
+        return board_command(np.array(self._feedback(t, y, self.reference.index(t))), t, y)

@@ -49,7 +49,7 @@ from controllers import solution_line as line
 from controllers.distribution import SINGULAR_TOL, MotorFailure
 from controllers.distribution_result import DistributionResult, Status
 from controllers.feedforward import FeedForwardEquation
-from controllers.qp import QPDistribution
+from controllers.qp import EPS_ABS, MAX_ITER, QPDistribution
 from gpm import Board, Friction, Robot
 from gpm.validation import in_range, per_motor
 
@@ -83,8 +83,8 @@ class PreloadDistribution(QPDistribution):
         singular_tol: float = SINGULAR_TOL,
         rate_limit: npt.ArrayLike | None = None,
         solver: str = "exact",
-        eps_abs: float = 1e-11,
-        max_iter: int = 200,
+        eps_abs: float = EPS_ABS,
+        max_iter: int = MAX_ITER,
     ) -> None:
         self.margin = per_motor("margin", margin, "N m", allow_zero=True)
         self.min_null = in_range("min_null", min_null, 0.0, 1.0, "", closed=(False, False))

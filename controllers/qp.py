@@ -31,6 +31,13 @@ from gpm import Board, Friction, InputError, Robot
 from gpm.validation import choice, integer, per_motor, positive
 
 SOLVERS = ("exact", "proxsuite")
+
+EPS_ABS = 1e-11
+"""proxsuite's default absolute accuracy on the residuals of (QP) [N for the equality, N m for the
+bounds] (``solver="proxsuite"``)."""
+
+MAX_ITER = 200
+"""proxsuite's default iteration limit."""
 """``solver`` of :class:`QPDistribution`: the closed form on the solution line, or proxsuite."""
 
 _SOLVED = proxsuite.proxqp.PROXQP_SOLVED
@@ -66,8 +73,8 @@ class QPDistribution(Distribution):
         singular_tol: float = SINGULAR_TOL,
         rate_limit: npt.ArrayLike | None = None,
         solver: str = "exact",
-        eps_abs: float = 1e-11,
-        max_iter: int = 200,
+        eps_abs: float = EPS_ABS,
+        max_iter: int = MAX_ITER,
     ) -> None:
         super().__init__(
             robot, board, friction, limit=limit, failure=failure, weights=weights, singular_tol=singular_tol
@@ -142,10 +149,11 @@ class QPDistribution(Distribution):
         s = line.weighted_min_norm(eq.tau_p.tolist(), eq.n.tolist(), self._W_rows, *s_range)
         if self.solver == "proxsuite":
             x = self._proxsuite(eq, box.lower, box.upper)
-            if x is None:
-                status = Status.NOT_CONVERGED
-            else:
-                s = line.clamp(float(eq.n @ x), *s_range)
+            if x is None:  # a soft constraint dropped stays the status: only "optimal" is replaced
+                status = Status.NOT_CONVERGED if status == Status.OPTIMAL else status
+            else:  # the solver's point put on the line: s = n . (x - tau_p) / n . n
+                n = eq.n
+                s = line.clamp(float(n @ (x - eq.tau_p)) / float(n @ n), *s_range)
         return self.result(eq, s, box, status, t0)
 
     def _new_qp(self, warm: bool) -> proxsuite.proxqp.dense.QP:

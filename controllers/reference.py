@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from gpm import InputError, Robot, Trajectory, check_workspace
+from gpm import InputError, Robot, check_workspace
 from gpm.validation import in_range, positive
 
 
@@ -67,8 +67,7 @@ class JointReference:
             p, dp, ddp = (
                 np.column_stack([np.interp(when, t, x[:, j]) for j in range(2)]) for x in (p, dp, ddp)
             )
-        if isinstance(trajectory, Trajectory):
-            check_workspace(robot, trajectory)  # the margin every consumer of a reference gets
+        check_workspace(robot, trajectory)  # the margin every consumer of a reference gets
         jt = robot.joint_trajectory(p, dp, ddp)
         self.p = p
         self.p_d = np.vstack([p, p[-1]])

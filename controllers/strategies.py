@@ -75,3 +75,26 @@ def make_distribution(
         )
     kwargs = {k: v for k, v in (("limit", limit), ("failure", failure)) if v is not None}
     return CLASSES[name](robot, board, friction, **kwargs, **options)  # type: ignore[arg-type]
+
+
+def resolve_distribution(
+    distribution: str | Distribution, robot: Robot, board: Board, friction: Friction
+) -> Distribution:
+    """A strategy by name (built with its defaults), or a given one if it works on the same robot,
+    board and friction (the controller's nominal model), else :class:`gpm.InputError`."""
+    if isinstance(distribution, str):
+        return make_distribution(distribution, robot, board, friction)
+    if not isinstance(distribution, Distribution):
+        raise InputError(
+            f"distribution must be a strategy name or a controllers.Distribution, got {distribution!r}",
+            name="distribution",
+            value=distribution,
+        )
+    ff = distribution.feedforward
+    if ff.robot is not robot or ff.board != board or ff.friction_model != friction:
+        raise InputError(
+            "a Distribution given to a controller must use the controller's robot, board and friction",
+            name="distribution",
+            value=distribution,
+        )
+    return distribution

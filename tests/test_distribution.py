@@ -289,9 +289,9 @@ def test_rate_limit_binds_then_relaxes():
             assert np.all(np.abs(res.tau - tau1) <= rate * dt + 1e-9)
             lo, hi = np.maximum(-LIMIT, tau1 - rate * dt), np.minimum(LIMIT, tau1 + rate * dt)
             s_lo, s_hi = box_interval(tp, n, lo, hi)
-            np.testing.assert_allclose(res.tau, tp + np.clip(0.0, s_lo, s_hi) * n, atol=1e-6)
+            np.testing.assert_allclose(res.tau, tp + np.clip(0.0, s_lo, s_hi) * n, rtol=0, atol=1e-9)
         else:
-            np.testing.assert_allclose(res.tau, tp, atol=1e-8)  # rate dropped: plain minimum norm
+            np.testing.assert_allclose(res.tau, tp, rtol=0, atol=1e-9)  # rate dropped: plain minimum norm
 
 
 # ------------------------------------------------------------------ preload

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import gpm
-from controllers import MotorFailure, make_distribution
+from controllers import MotorFailure, Status, make_distribution
 
 ROBOT = gpm.Robot()
 TOL = 1e-9  # agreement with Clarabel [N m]
@@ -193,3 +193,100 @@ def test_rate_limit_needs_the_sample_time():
         d(*m, t=0.0)
     d.reset()
     assert d(*m, t=0.0).status == "optimal"
+
+
+# ------------------------------------------------------------------ issue 10's reproductions
+def test_an_interior_optimum_stays_interior():
+    """circle-0.2 sample 1054 with limits just above |tau_p|: the optimum is tau_p, strictly inside
+    the box (the former polish moved it onto motor 3's bound, 5.8e-4 N m away)."""
+    jt = gpm.preset("circle-0.2").joints(ROBOT)
+    k, lim = 1054, [4.727041159086193, 4.727041159086193, 1.1323842177545114]
+    m = (jt.theta[k], jt.dtheta[k], jt.ddtheta[k])
+    exact = np.array([-1.2423470530, 0.8791793934, 1.1323841278])  # the issue's, to 1e-10 N m
+    for solver in ("exact", "proxsuite"):
+        res = make_distribution("qp", ROBOT, limit=lim, solver=solver)(*m)
+        assert res.status == "optimal" and not res.active.any()
+        np.testing.assert_allclose(res.tau, exact, rtol=0, atol=1e-9)
+        assert res.tau[2] < lim[2]
+
+
+@pytest.mark.parametrize(
+    ("name", "options", "samples"),
+    [
+        ("circle-0.5", {"limit": 3.296649004135895, "rate_limit": 150.0}, (676, 1116, 1401)),
+        (
+            "circle-0.2",
+            {"limit": 1.5566773727713137, "rate_limit": 100.0, "failure": MotorFailure(2, 3.4)},
+            (806, 1494, 3370),
+        ),
+    ],
+)
+def test_warm_started_proxsuite_converges_where_the_problem_is_solvable(name, options, samples):
+    """The issue's warm-started runs where proxsuite said "not_converged" on exactly solvable
+    samples: no sample of the whole run says so now, and those samples equal the exact QP."""
+    traj = gpm.preset(name)
+    jt = traj.joints(ROBOT)
+    prox = make_distribution("qp", ROBOT, solver="proxsuite", **options)
+    exact = make_distribution("qp", ROBOT, **options)
+    for k in range(max(samples) + 1):
+        m = (jt.theta[k], jt.dtheta[k], jt.ddtheta[k])
+        a, b = prox(*m, t=traj.t[k]), exact(*m, t=traj.t[k])
+        assert a.status != "not_converged", k
+        assert a.status == b.status, k
+        if k in samples:
+            np.testing.assert_allclose(a.tau, b.tau, rtol=0, atol=TOL)
+
+
+def test_two_motor_fallback_is_exact_where_it_fits():
+    """circle-0.5 sample 1295, motor 3 failed, limit 383.9 N m: |n_3| < 1e-2 ("singular"), yet
+    the two-motor torque fits the limits, so it is applied exactly (it missed by 0.017 N m)."""
+    traj = gpm.preset("circle-0.5")
+    jt = traj.joints(ROBOT)
+    k = 1295
+    d = make_distribution("qp", ROBOT, limit=383.9, failure=MotorFailure(2, 0.0))
+    res = d(jt.theta[k], jt.dtheta[k], jt.ddtheta[k], t=traj.t[k])
+    eq = d.feedforward(jt.theta[k], jt.dtheta[k], jt.ddtheta[k])
+    two = np.zeros(3)
+    two[:2] = np.linalg.solve(eq.Ga[:2].T, eq.b)  # the two remaining motors' own 2x2 system
+    assert res.status == "singular" and abs(eq.n[2]) < 1e-2
+    np.testing.assert_allclose(res.tau, two, rtol=1e-12, atol=1e-9)
+
+
+def test_statuses_say_what_was_met():
+    """Which statuses meet FF within the hard bounds by construction; pinv, which ignores the
+    limits, says when its torque exceeds them."""
+    assert {s.value for s in Status if s.feasible} == {"optimal", "partial", "relaxed", "not_converged"}
+    m = random_state(np.random.default_rng(3))
+    peak = float(np.abs(ROBOT_FF(*m).tau_p).max())
+    wide, tight = (make_distribution("pinv", ROBOT, limit=x)(*m) for x in (2 * peak, 0.5 * peak))
+    assert wide.status == "optimal" and wide.feasible()
+    assert tight.status == "limits_exceeded" and not tight.feasible()
+    np.testing.assert_array_equal(tight.tau, wide.tau)
+
+
+def test_weights_scale_does_not_change_the_optimum():
+    """min tau^T (c W) tau has the optimum of W for any c > 0; W = c I gives tau_p exactly."""
+    m = random_state(np.random.default_rng(4))
+    eq = ROBOT_FF(*m)
+    limit = 0.6 * float(np.abs(eq.tau_p).max())
+    base = make_distribution("qp", ROBOT, limit=limit, weights=[1.0, 2.0, 3.0])(*m)
+    for c in (1e-300, 1e-6, 1e12):
+        res = make_distribution("qp", ROBOT, limit=limit, weights=[c, 2 * c, 3 * c])(*m)
+        np.testing.assert_allclose(res.tau, base.tau, rtol=0, atol=1e-12)
+    tiny = make_distribution("qp", ROBOT, weights=[1e-320] * 3)(*m)
+    np.testing.assert_allclose(tiny.tau, eq.tau_p, rtol=0, atol=1e-12)
+
+
+def test_preload_margin_is_met_to_rounding_only():
+    """A motor whose torque is 1e-6 N m short of its margin is not preloaded (the tolerance is
+    rounding's, 1e-9 N m), one exactly at it is."""
+    from controllers import FeedForwardEquation
+
+    Ga = np.array([[1.0, 0.0], [-1.0, 1.0], [0.0, -1.0]])
+    n = np.ones(3) / np.sqrt(3.0)
+    tp = np.array([1.0, 1.0, -2.0])
+    eq = FeedForwardEquation(Ga, Ga.T @ tp, n, np.zeros(6), np.zeros(3), tp)
+    d = make_distribution("preload", ROBOT, margin=0.5)
+    tau = eq.tau_p + 2.5 * np.sqrt(3.0) * n  # motor 3 exactly at 0.5 N m
+    np.testing.assert_array_equal(d.preloaded(eq, tau, None), [True, True, True])
+    np.testing.assert_array_equal(d.preloaded(eq, tau - np.array([0, 0, 1e-6]), None), [True, True, False])
