@@ -29,6 +29,10 @@ class PDGains:
 
     def to_si(self, board: Board) -> tuple[float, float]:
         """(Kp [N m/rad], Kd [N m s/rad]) by :meth:`gpm.Board.gains_to_si`."""
+        if not isinstance(board, Board):
+            raise ParameterError(
+                f"board must be a gpm.Board, got {type(board).__name__}", name="board", value=board
+            )
         return board.gains_to_si(self.kp, self.kd)
 
     @classmethod

@@ -24,10 +24,13 @@ ENCODER_COUNTS = 2**17
 
 
 def saturate(u: float, limit: float) -> float:
-    """The command the DAC outputs [counts]: u clipped to [-limit, limit] (limit > 0, inf: none)."""
-    if -limit <= u <= limit:
-        return u
-    return limit if u > 0.0 else -limit
+    """The command the DAC outputs [counts]: u clipped to [-limit, limit] (limit > 0, inf: none;
+    a NaN stays NaN, for the caller's check to see)."""
+    if u > limit:
+        return limit
+    if u < -limit:
+        return -limit
+    return u
 
 
 def quantize(angle: float, resolution: float) -> float:

@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from gpm.errors import ParameterError
 from gpm.units import Board
-from gpm.validation import as_array
+from gpm.validation import as_array, positive, values
 
 
 def friction(v: float, d: float, fs: float, fv: float, band: float = 0.0) -> float:
@@ -53,8 +53,13 @@ _FRICTION = np.frompyfunc(friction, 5, 1)  # the kernel broadcast over arrays (o
 def friction_array(
     v: npt.ArrayLike, d: npt.ArrayLike, fs: npt.ArrayLike, fv: npt.ArrayLike, band: float = 0.0
 ) -> np.ndarray:
-    """:func:`friction` broadcast over arrays (e.g. v (N, 3) with d, fs, fv (3,)), as floats."""
-    return np.asarray(_FRICTION(v, d, fs, fv, band), dtype=float)
+    """:func:`friction` broadcast over arrays (e.g. v (N, 3) with d, fs, fv (3,)), as floats.
+
+    Raises:
+        InputError: a velocity that is not a finite real number, or a negative band.
+    """
+    band = positive("band (the Coulomb band v_c)", band, "rad/s", allow_zero=True)
+    return np.asarray(_FRICTION(values(v, "velocity", "rad/s"), d, fs, fv, band), dtype=float)
 
 
 def regressor(v: npt.ArrayLike, band: float = 0.0) -> np.ndarray:
@@ -127,9 +132,9 @@ class Friction:
         return np.subtract(self.d, self.fs)
 
     def in_si(self, board: Board) -> tuple[tuple[float, float, float], ...]:
-        """Per joint (d [N m], fs [N m], fv [N m s/rad]): the board values divided by k (eq 24)."""
-        k = board.k
-        return tuple((d / k, fs / k, fv / k) for d, fs, fv in zip(self.d, self.fs, self.fv, strict=True))
+        """Per joint (d [N m], fs [N m], fv [N m s/rad]): the board values as torques (eq 24)."""
+        d, fs, fv = (board.to_torque(x).tolist() for x in (self.d, self.fs, self.fv))
+        return tuple(zip(d, fs, fv, strict=True))
 
     def command(self, dtheta_a: npt.ArrayLike, band: float = 0.0) -> np.ndarray:
         """f of eq 23 [counts] at active-joint velocities dtheta_a (3,) or (N, 3) [rad/s]."""
@@ -147,7 +152,16 @@ TABLE2 = Friction.from_table2(
 
 
 def scaled_friction(friction: Friction, fv: float = 1.0, fs: float = 1.0, d: float = 1.0) -> Friction:
-    """A copy of ``friction`` with fv, fs and d multiplied by the given factors."""
+    """A copy of ``friction`` with fv, fs and d multiplied by the given factors (finite, >= 0)."""
+    if not isinstance(friction, Friction):
+        raise ParameterError(
+            f"friction must be a gpm.Friction, got {type(friction).__name__}", name="friction", value=friction
+        )
+    fv, fs = (
+        positive(f"factor {k}", x, "", allow_zero=True, error=ParameterError)
+        for k, x in (("fv", fv), ("fs", fs))
+    )
+    d = positive("factor d", d, "", allow_zero=True, error=ParameterError)
     return Friction(
         fv=tuple(x * fv for x in friction.fv),
         fs=tuple(x * fs for x in friction.fs),

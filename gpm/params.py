@@ -145,6 +145,15 @@ def scaled(params: RobotParams, mass: float = 1.0, inertia: float = 1.0, com: fl
 
     Used to give a controller a nominal model that differs from the plant's truth in a stated way.
     """
+    if not isinstance(params, RobotParams):
+        raise ParameterError(
+            f"params must be a gpm.RobotParams, got {type(params).__name__}", name="params", value=params
+        )
+    mass, inertia = (
+        positive(f"factor {k}", x, "", error=ParameterError)
+        for k, x in (("mass", mass), ("inertia", inertia))
+    )
+    com = finite("factor com", com, "", error=ParameterError)
 
     def one(link: LinkParams) -> LinkParams:
         return LinkParams(mass=link.mass * mass, com=link.com * com, inertia=link.inertia * inertia)

@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from gpm.errors import ParameterError
-from gpm.validation import positive
+from gpm.validation import finite, positive, values
 
 K_TABLE2 = 1481.6
 """Table 2: board counts per newton-metre (k, shared by the three motors)."""
@@ -52,19 +52,19 @@ class Board:
 
     def to_torque(self, command: npt.ArrayLike) -> np.ndarray:
         """Torque [N m] of a command [counts]: tau = u / k (eq 24)."""
-        return np.asarray(command, dtype=float) / self.k
+        return values(command, "command", "counts") / self.k
 
     def to_command(self, torque: npt.ArrayLike) -> np.ndarray:
         """Command [counts] of a torque [N m]: u = k tau (eq 24)."""
-        return np.asarray(torque, dtype=float) * self.k
+        return values(torque, "torque", "N m") * self.k
 
     def velocity_to_board(self, dq: npt.ArrayLike) -> np.ndarray:
         """Velocity [rad/s] to the board's per-sample velocity [rad/period]."""
-        return np.asarray(dq, dtype=float) * self.period
+        return values(dq, "dq", "rad/s") * self.period
 
     def velocity_from_board(self, dq_board: npt.ArrayLike) -> np.ndarray:
         """Per-sample velocity [rad/period] to [rad/s]."""
-        return np.asarray(dq_board, dtype=float) / self.period
+        return values(dq_board, "dq_board", "rad/period") / self.period
 
     def gains_to_si(self, kp: float, kd: float) -> tuple[float, float]:
         """PD gains in board units (Kp [counts/rad], Kd [counts/(rad/period)]) to SI.
@@ -72,8 +72,14 @@ class Board:
         Returns:
             (Kp [N m/rad], Kd [N m s/rad]): tau = Kp e + Kd de with de in rad/s.
         """
+        kp, kd = finite("kp", kp, "counts/rad"), finite("kd", kd, "counts/(rad/period)")
         return kp / self.k, kd * self.period / self.k
 
     def gains_from_si(self, kp: float, kd: float) -> tuple[float, float]:
         """PD gains in SI (Kp [N m/rad], Kd [N m s/rad]) to board units: Kp k, Kd k / period."""
+        kp, kd = finite("kp", kp, "N m/rad"), finite("kd", kd, "N m s/rad")
         return kp * self.k, kd * self.k / self.period
+
+    def torque_limit(self, command_limit: float) -> float:
+        """The torque [N m] of a command limit [counts] (eq 24), e.g. the DAC's 32767 counts."""
+        return float(self.to_torque(command_limit))

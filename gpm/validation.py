@@ -67,6 +67,14 @@ def as_array(
     return _finite(arr, name, error)
 
 
+def values(x: npt.ArrayLike, name: str, unit: str, error: type[GpmError] = InputError) -> np.ndarray:
+    """``x`` of any shape as a finite float array (real numbers only), or ``error`` naming it."""
+    if type(x) is np.ndarray and x.dtype.kind == "f" and math.isfinite(x.sum()):
+        return x
+    arr = _numeric(x, name, f"real numbers [{unit}]", error).astype(float)
+    return _finite(arr, name, error)
+
+
 def as_points(
     x: npt.ArrayLike, width: int, name: str, error: type[GpmError] = InputError
 ) -> tuple[np.ndarray, bool]:

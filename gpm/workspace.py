@@ -12,8 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from gpm.errors import WorkspaceError
+from gpm.errors import InputError, WorkspaceError
 from gpm.kinematics import chain_sines, check_reach
+from gpm.validation import as_array, as_points, in_range
 
 MIN_SINE = 0.1
 """Default margin |sin(tb_i - ta_i)| >= 0.1 from the workspace boundary (:func:`check_workspace`)."""
@@ -37,7 +38,16 @@ def check_workspace(robot: Any, traj: Any, min_sine: float = MIN_SINE) -> None:
         WorkspaceError: names the first offending sample (index, time, point), the chain and the
             violated bound (also as attributes).
     """
-    p, t = np.asarray(traj.p, dtype=float), np.asarray(traj.t, dtype=float)
+    if not (hasattr(traj, "t") and hasattr(traj, "p")):
+        raise InputError(
+            f"check_workspace needs a trajectory with t (N,) [s] and p (N, 2) [m], got {type(traj).__name__}",
+            name="traj",
+            value=traj,
+            expected="a gpm.Trajectory",
+        )
+    min_sine = in_range("min_sine", min_sine, 0.0, 1.0, "", closed=(True, False), meaning="a |sin| margin")
+    p, _ = as_points(traj.p, 2, "trajectory p")
+    t = as_array(traj.t, (p.shape[0],), "trajectory t")
     check_reach(robot.params, p, t)
     sines = np.abs(chain_sines(robot.inverse_kinematics(p)))
     if np.min(sines) < min_sine:
