@@ -16,6 +16,7 @@ Units: the paper does not state fv's velocity unit; it is read per rad/s (:mod:`
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -45,6 +46,22 @@ def friction(v: float, d: float, fs: float, fv: float, band: float = 0.0) -> flo
     else:
         c = 0.0
     return d + fs * c + fv * v
+
+
+class JointFriction(NamedTuple):
+    """The SI parameters of eq 23 for one joint of the plant (:func:`friction`'s arguments).
+
+    Attributes:
+        index: The joint's position in Pinocchio's velocity vector v.
+        d: Constant offset [N m].
+        fs: Coulomb friction [N m], >= 0.
+        fv: Viscous coefficient [N m s/rad], >= 0.
+    """
+
+    index: int
+    d: float
+    fs: float
+    fv: float
 
 
 _FRICTION = np.frompyfunc(friction, 5, 1)  # the kernel broadcast over arrays (object results)

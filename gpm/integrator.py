@@ -16,6 +16,13 @@ zero-order hold of the commands over each period. ``integrator``:
   keeps semi-implicit Euler's bounded O(h) energy error without the lead.
 - "rk4": classical Runge-Kutta (4 solves per step), for reference accuracy and energy.
 
+Friction (``PlantParams.friction_law``): with "exact" (default) the "euler" scheme's kick takes
+the Coulomb impulses implicitly and exactly, :class:`gpm.stick_slip.StickSlip`, which this module
+builds and hands its Pinocchio buffers; with "regularized" every friction torque is explicit,
+eq 23 with the band ``coulomb_velocity`` (:meth:`Integrator._advance_euler`). "rk4" takes the
+friction explicitly (a smooth law only: no Coulomb friction under "exact", checked by
+:class:`gpm.PlantParams`).
+
 Drift control: Baumgarte stabilization (Baumgarte 1972) on the two loop closures, in the
 constraint-acceleration equation A a + dA v = -Kp H - Kd A v (eq 18 differentiated twice),
 applied at the point (q_m, v) where the acceleration is evaluated. Linearized closure error
@@ -32,18 +39,15 @@ tests bound it along the presets); "rk4" uses gentler gains (:attr:`gpm.PlantPar
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NamedTuple
-
 import numpy as np
 import pinocchio as pin
 from scipy.linalg.blas import daxpy
 
 from gpm.errors import ParameterError
-from gpm.friction import friction
+from gpm.friction import JointFriction, friction
 from gpm.plant import PlantParams
-
-if TYPE_CHECKING:
-    from gpm.robot import Robot
+from gpm.robot import CONSTRAINT_ROWS, Robot
+from gpm.stick_slip import StickSlip
 
 
 def friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray) -> float:
@@ -67,36 +71,37 @@ def check_friction_stiffness(robot: Robot, plant: PlantParams, theta: np.ndarray
     """:class:`ParameterError` unless :func:`friction_stiffness` < 1 at theta (6,) [rad].
 
     One pose only (``simulate`` checks the initial one); the margin elsewhere is not checked:
-    with Table 2 friction, v_c = 0.01 rad/s and dt = 0.5 ms, dt lambda_max is at most 0.41
-    along the four presets and 0.61 over 300 random poses keeping every |sin(tb_i - ta_i)| >= 0.1.
+    with Table 2 friction, v_c = 0.01 rad/s and dt = 0.5 ms, the regularized law's dt lambda_max
+    is at most 0.41 along the four presets and 0.61 over 300 random poses keeping every
+    |sin(tb_i - ta_i)| >= 0.1. The exact law steps only the viscous terms explicitly (its Coulomb
+    part is implicit): Table 2's fv give dt lambda_max = 0.0095 at (0.2165, 0.25) m. The bound 1 is the
+    stability limit of the exact law's mid-step viscous prediction (a two-step Adams-Bashforth
+    form, stable for dt lambda < 1).
     """
     stiffness = friction_stiffness(robot, plant, theta)
     slopes = plant.friction_slopes()
     if stiffness >= 1.0:
+        remedy = (
+            f"raise coulomb_velocity={plant.coulomb_velocity} rad/s or lower dt"
+            if plant.friction_law == "regularized"
+            else "lower the viscous coefficients or dt"
+        )
         raise ParameterError(
             f"friction too stiff for the explicit plant step: dt * lambda_max = {stiffness:.3g} >= 1 "
-            f"(dt={plant.dt} s, steepest slope {slopes.max():.4g} N m s/rad); raise "
-            f"coulomb_velocity={plant.coulomb_velocity} rad/s or lower dt",
-            name="coulomb_velocity",
-            value=plant.coulomb_velocity,
+            f"(dt={plant.dt} s, steepest slope {slopes.max():.4g} N m s/rad); {remedy}",
+            name="coulomb_velocity" if plant.friction_law == "regularized" else "dt",
+            value=plant.coulomb_velocity if plant.friction_law == "regularized" else plant.dt,
             expected=f"dt lambda_max < 1 (now {stiffness:.3g})",
         )
-
-
-class JointFriction(NamedTuple):
-    """The SI parameters of eq 23 for one joint (:func:`gpm.friction.friction`'s arguments)."""
-
-    index: int  # position in Pinocchio's v
-    d: float  # offset [N m]
-    fs: float  # Coulomb [N m]
-    fv: float  # viscous [N m s/rad]
 
 
 class Integrator:
     """The plant's dynamics for one run (module docstring): Pinocchio buffers of its own, copies
     of the loop closures that carry the Baumgarte gains (the robot's models stay untouched), and
     ``advance(q, v, tm, tau) -> (q, v, friction)``, one control period under held motor torques
-    tm (3,) [N m], friction [N m] at the period's start; q, v in Pinocchio coordinates."""
+    tm (3,) [N m]; q, v in Pinocchio coordinates. The friction (6,) [N m] is that at the period's
+    start, of the active joints (eq 23) then of the elbows (on their relative rates); under the
+    exact law a stuck joint's is the torque that holds it (:mod:`gpm.stick_slip`)."""
 
     def __init__(self, robot: Robot, plant: PlantParams) -> None:
         self.model = robot.model
@@ -119,28 +124,45 @@ class Integrator:
         self.active = tuple(
             JointFriction(i, *law) for i, law in zip(self.ia, plant.friction.in_si(plant.board), strict=True)
         )
-        # the elbows' viscous friction acts on their relative rate, q's own coordinate (gpm.robot)
+        # the elbows' friction acts on their relative rate, q's own coordinate (gpm.robot)
         self.passive = tuple(
-            JointFriction(j, 0.0, 0.0, c)
-            for j, c in zip(self.ib, plant.passive_viscous, strict=True)
-            if c > 0.0
+            JointFriction(j, 0.0, fs, fv)
+            for j, fs, fv in zip(self.ib, plant.passive_coulomb, plant.passive_viscous, strict=True)
+            if fs > 0.0 or fv > 0.0
         )
-        self.band = plant.coulomb_velocity
+        self.band = plant.coulomb_band
         self.drifts = (plant.dt,) * (plant.substeps - 1) + (0.5 * plant.dt,)
-        self.advance = self._advance_euler if plant.integrator == "euler" else self._advance_rk4
+        self.stick_slip: StickSlip | None = None
+        if plant.integrator == "rk4":
+            self.advance = self._advance_rk4
+        elif plant.friction_law == "regularized":
+            self.advance = self._advance_euler
+        else:
+            self.stick_slip = StickSlip(
+                self.model, self.data, self.cmodels, self.cdatas, self.prox, self.active + self.passive,
+                self.ia, plant.dt, plant.substeps, dof=self.model.nv - len(CONSTRAINT_ROWS),
+                viscous_at=plant.viscous_at, report=[*self.ia, *self.ib],
+            )  # fmt: skip
+            self.advance = self.stick_slip.advance
 
-    def friction_torques(self, v: list[float], tau: np.ndarray) -> tuple[float, float, float]:
-        """Write -f of eq 23 (regularized) of every joint at velocities v (Pinocchio's, a list)
-        into tau [N m]; returns the active joints' f [N m]."""
+    def friction_torques(self, v: list[float], tau: np.ndarray) -> tuple[float, ...]:
+        """Write -f of eq 23 (the law's band) of every joint at velocities v (Pinocchio's, a
+        list) into tau [N m]; returns f (6,) [N m], active joints then elbows (explicit laws)."""
         band = self.band
-        f = []
-        for i, d, fs, fv in self.active:
-            x = friction(v[i], d, fs, fv, band)
+        f = [0.0] * 6
+        for k, (i, d, fs, fv) in enumerate(self.active):
+            f[k] = x = friction(v[i], d, fs, fv, band)
             tau[i] = -x
-            f.append(x)
         for j, d, fs, fv in self.passive:
-            tau[j] = -friction(v[j], d, fs, fv, band)
-        return f[0], f[1], f[2]
+            f[3 + self.ib.index(j)] = x = friction(v[j], d, fs, fv, band)
+            tau[j] = -x
+        return tuple(f)
+
+    def friction_at(self, q: np.ndarray, v: np.ndarray, tm: tuple) -> tuple[float, ...]:
+        """The friction (6,) [N m] that a period starting at (q, v) under held tm [N m] reports."""
+        if self.stick_slip is not None:
+            return self.stick_slip.friction_at(q, v, tm)
+        return self.friction_torques(v.tolist(), np.zeros(self.model.nv))
 
     def accel(self, q: np.ndarray, v: np.ndarray, tm: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """a (6,) [rad/s^2] under motor torques tm (3,) [N m] and friction at v (RK4's path)."""
@@ -154,8 +176,8 @@ class Integrator:
         q += dt v / 2, the half drifts between two kicks merged into one.
 
         Friction (eq 23 regularized, :func:`gpm.friction.friction`) is evaluated at every step.
-        Returns (q, v, the friction [N m] at the start of the period). The updates are BLAS daxpy
-        calls (y += c x, in place on contiguous arrays), one ``constraintDynamics`` per step.
+        Returns (q, v, the friction (6,) [N m] at the start of the period). The updates are BLAS
+        daxpy calls (y += c x, in place on contiguous arrays), one ``constraintDynamics`` per step.
         """
         solve, model, data, cms, cds, prox = (
             pin.constraintDynamics, self.model, self.data, self.cmodels, self.cdatas, self.prox,
@@ -165,6 +187,7 @@ class Integrator:
         band, passive = self.band, self.passive
         nv, dt = model.nv, self.plant.dt
         first = None
+        elbows = self.friction_torques(v.tolist(), tau)[3:] if passive else (0.0, 0.0, 0.0)
         q = daxpy(v, q, nv, 0.5 * dt)  # drift to the first midpoint
         for drift in self.drifts:  # dt, ..., dt, dt / 2: two half drifts merged between kicks
             vl = v.tolist()
@@ -175,14 +198,14 @@ class Integrator:
             for j, d, fs, fv in passive:
                 tau[j] = -friction(vl[j], d, fs, fv, band)
             if first is None:
-                first = (f0, f1, f2)
+                first = (f0, f1, f2, *elbows)
             v = daxpy(solve(model, data, q, v, tau, cms, cds, prox), v, nv, dt)  # kick at the midpoint
             q = daxpy(v, q, nv, drift)
         return q, v, first
 
     def _advance_rk4(self, q: np.ndarray, v: np.ndarray, tm: tuple, tau: np.ndarray) -> tuple:
         """One control period of classical RK4 on (q, v), in place; returns (q, v, the friction
-        [N m] at the start of the period)."""
+        (6,) [N m] at the start of the period)."""
         dt = self.plant.dt
         tm = np.asarray(tm)
         first = self.friction_torques(v.tolist(), tau)

@@ -7,14 +7,24 @@ commands and the encoders' readings. The laws are written once elsewhere and cal
 - **Motors**: tau_i = saturate(u_i, u_max) / k [N m] (:func:`gpm.devices.saturate`, eq 24),
   u_max = ``command_limit`` (16-bit DAC by default, 22.1 N m with Table 2's k).
 - **Friction** on the active joints: eq 23 (:func:`gpm.friction.friction`) with the true
-  :class:`~gpm.friction.Friction` (Table 2 by default) converted to SI by the board. *Choice*:
-  sign() is regularized to the linear band clip(v / v_c, -1, 1) of half-width v_c =
-  ``coulomb_velocity``, exact Coulomb outside it; the explicit integrator then needs
-  dt (fs/k/v_c) lambda_max < 1 (checked by ``simulate``). Consequence: a joint "stuck" by static
-  friction creeps at |v| <= v_c instead of stopping. The zero drift d_i is a constant offset of
-  the board: it does work, it is not dissipation. The passive joints are frictionless (SPEC.md
-  section 4) unless ``passive_viscous`` is set: a viscous torque -c_i (dtb_i - dta_i) on the
-  elbow's relative rate, with its reaction on La_i.
+  :class:`~gpm.friction.Friction` (Table 2 by default) converted to SI by the board. The law
+  (``friction_law``):
+
+  - "exact" (default): dry friction without regularisation, the law of a real machine: a joint
+    sticks (does not move at all) while the torque it needs to stay still lies within d -+ fs, and
+    slips with d + fs sign(v) + fv v otherwise; stick, slip and the transitions are decided
+    exactly within each plant step by Moreau time stepping (:mod:`gpm.stick_slip`,
+    :mod:`gpm.coulomb_kick`). ``viscous_at`` chooses the rate at which its viscous terms are
+    taken in a step: the predicted mid-step rate (default) or the start rate.
+  - "regularized": sign() replaced by the linear band clip(v / v_c, -1, 1) of half-width v_c =
+    ``coulomb_velocity``, exact Coulomb outside it, all explicit (the plant before issue 13, kept
+    for comparison). The explicit step then needs dt (fs/k/v_c) lambda_max < 1 (checked by
+    ``simulate``), and a joint "stuck" by static friction creeps at |v| <= v_c instead of stopping.
+
+  The zero drift d_i is a constant offset of the board: it does work, it is not dissipation.
+  The passive joints are frictionless (SPEC.md section 4) unless ``passive_coulomb`` or
+  ``passive_viscous`` is set: on the elbow's relative rate w_i = dtb_i - dta_i, a friction torque
+  fs_i sign(w_i) + fv_i w_i (no offset), with its reaction on La_i, under the same law.
 - **Encoders**: reading = quantize(ta + n, r) (:func:`gpm.devices.quantize`), r = 2 pi / counts,
   n an optional white noise of ``encoder_noise`` rad rms (0 by default; drawn from
   ``simulate``'s seed). ``encoder_counts=None`` reads the exact angles (plus n).
@@ -33,14 +43,34 @@ from gpm import devices
 from gpm.devices import DAC_LIMIT, ENCODER_COUNTS
 from gpm.errors import ParameterError
 from gpm.friction import TABLE2, Friction
+from gpm.stick_slip import VISCOUS_AT
 from gpm.units import Board
 from gpm.validation import as_array, choice, number, positive
 
 INTEGRATORS = ("euler", "rk4")
 
+FRICTION_LAWS = ("exact", "regularized")
+"""Dry-friction laws of the plant (module docstring)."""
+
 
 def _positive(name: str, value: object, unit: str, allow_zero: bool = False) -> float:
     return positive(f"plant {name}", value, unit, allow_zero=allow_zero, error=ParameterError)
+
+
+def _three_nonnegative(name: str, value: object, unit: str) -> tuple[float, float, float]:
+    """Three finite values >= 0, or :class:`ParameterError` naming the value and the range."""
+    try:
+        c = as_array(value, (3,), f"plant {name}", ParameterError)
+    except ParameterError:
+        c = np.full(3, np.nan)
+    if not np.all(c >= 0):
+        raise ParameterError(
+            f"plant {name}={value!r} must be 3 finite values >= 0 [{unit}]",
+            name=name,
+            value=value,
+            expected="3 finite values >= 0",
+        )
+    return (float(c[0]), float(c[1]), float(c[2]))
 
 
 @dataclass(frozen=True)
@@ -54,12 +84,19 @@ class PlantParams:
         command_limit: Saturation of the commands [counts] (assumed 16-bit DAC), inf for none.
         encoder_counts: Encoder resolution [counts/rev], None for exact readings.
         encoder_noise: White noise on the angle before quantization [rad rms] (0: none).
-        coulomb_velocity: Half-width v_c of the regularized sign() of eq 23 [rad/s].
+        coulomb_velocity: Half-width v_c of the regularized sign() of eq 23 [rad/s]
+            (``friction_law="regularized"`` only).
         dt: Plant integration step [s]; the control period must be an integer multiple of it.
         integrator: "euler" (drift-kick-drift Verlet, first order, default, fast) or "rk4"
             (reference accuracy); :mod:`gpm.integrator`.
         baumgarte: (Kp [1/s^2], Kd [1/s]) of the drift control; None for the defaults of
             :attr:`baumgarte_gains`; (0, 0) switches it off.
+        friction_law: "exact" (default: stick-slip, Moreau time stepping) or "regularized"
+            (the linear band ``coulomb_velocity``); "rk4" takes "exact" only without Coulomb
+            friction (fs = 0 and ``passive_coulomb`` = 0: a smooth integrator needs a smooth law).
+        passive_coulomb: Coulomb friction of the elbows [N m] (3,), on dtb_i - dta_i.
+        viscous_at: "midpoint" (default: the viscous torques at the predicted mid-step rate) or
+            "start" (at the step's start rate, as the regularized plant); exact law only.
     """
 
     board: Board = field(default_factory=Board)
@@ -72,6 +109,9 @@ class PlantParams:
     dt: float = 0.5e-3
     integrator: Literal["euler", "rk4"] = "euler"
     baumgarte: tuple[float, float] | None = None
+    friction_law: Literal["exact", "regularized"] = "exact"
+    passive_coulomb: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    viscous_at: Literal["midpoint", "start"] = "midpoint"
 
     def __post_init__(self) -> None:
         if not isinstance(self.board, Board):
@@ -86,18 +126,8 @@ class PlantParams:
                 name="friction",
                 value=self.friction,
             )
-        try:
-            c = as_array(self.passive_viscous, (3,), "plant passive_viscous", ParameterError)
-        except ParameterError:
-            c = np.full(3, np.nan)
-        if not np.all(c >= 0):
-            raise ParameterError(
-                f"plant passive_viscous={self.passive_viscous!r} must be 3 finite values >= 0 [N m s/rad]",
-                name="passive_viscous",
-                value=self.passive_viscous,
-                expected="3 finite values >= 0",
-            )
-        object.__setattr__(self, "passive_viscous", tuple(float(x) for x in c))
+        for name, unit in (("passive_viscous", "N m s/rad"), ("passive_coulomb", "N m")):
+            object.__setattr__(self, name, _three_nonnegative(name, getattr(self, name), unit))
         limit = number("plant command_limit", self.command_limit, "counts", ParameterError)
         if not limit > 0.0:  # inf: no saturation
             raise ParameterError(
@@ -131,6 +161,17 @@ class PlantParams:
                 expected=f"{self.board.period} s / an integer",
             )
         choice("plant integrator", self.integrator, INTEGRATORS, ParameterError)
+        choice("plant friction_law", self.friction_law, FRICTION_LAWS, ParameterError)
+        choice("plant viscous_at", self.viscous_at, VISCOUS_AT, ParameterError)
+        if self.integrator == "rk4" and self.friction_law == "exact" and self.has_coulomb:
+            raise ParameterError(
+                f"plant integrator='rk4' cannot integrate the exact dry friction (fs={self.friction.fs} "
+                f"counts, passive_coulomb={self.passive_coulomb} N m): use friction_law='regularized' "
+                f"with 'rk4', or integrator='euler' (time stepping)",
+                name="friction_law",
+                value=self.friction_law,
+                expected="'regularized' with integrator='rk4' when there is Coulomb friction",
+            )
         if self.baumgarte is not None:
             try:
                 g = as_array(self.baumgarte, (2,), "plant baumgarte", ParameterError)
@@ -186,17 +227,39 @@ class PlantParams:
         out = np.array([devices.saturate(x, self.command_limit) for x in u.ravel().tolist()])
         return self.board.to_torque(out.reshape(u.shape))
 
+    @property
+    def has_coulomb(self) -> bool:
+        """Whether any joint has Coulomb friction (an active fs_i > 0 or a passive_coulomb_i > 0)."""
+        return max(self.friction.fs) > 0.0 or max(self.passive_coulomb) > 0.0
+
+    @property
+    def coulomb_band(self) -> float:
+        """The ``band`` of :func:`gpm.friction.friction` for this law [rad/s]: ``coulomb_velocity``
+        for "regularized", 0 (the exact sign, c(0) = 0) for "exact"."""
+        return self.coulomb_velocity if self.friction_law == "regularized" else 0.0
+
     def friction_torque(self, dtheta_a: npt.ArrayLike) -> np.ndarray:
-        """Active-joint friction [N m] at dtheta_a (3,) or (N, 3) [rad/s]: eq 23 regularized with
-        the band ``coulomb_velocity`` (:func:`gpm.friction.friction`), divided by k."""
-        return self.friction.torque(dtheta_a, self.board, band=self.coulomb_velocity)
+        """Active-joint friction [N m] at dtheta_a (3,) or (N, 3) [rad/s]: eq 23
+        (:func:`gpm.friction.friction`) with the law's band (:attr:`coulomb_band`), divided by k.
+
+        Under the exact law this is the slip branch, and d at a zero rate: a joint at rest
+        receives whatever friction in [d - fs, d + fs] holds it, which depends on the torques
+        (:class:`gpm.SimulationResult` records the one the plant applied)."""
+        return self.friction.torque(dtheta_a, self.board, band=self.coulomb_band)
 
     def friction_slopes(self) -> np.ndarray:
-        """d f / d velocity (6,) [N m s/rad]: (fs_i / v_c + fv_i) / k on the active joints, then
-        the elbows' c_i (the steepest slope of the regularized eq 23)."""
+        """d f / d velocity (6,) [N m s/rad] of the explicitly integrated part of the friction:
+        the active joints, then the elbows (the steepest slope of eq 23 as stepped).
+
+        "regularized": (fs_i / v_c + fv_i) / k and passive_coulomb_i / v_c + passive_viscous_i;
+        "exact": fv_i / k and passive_viscous_i (the Coulomb part is implicit, unconditionally
+        stable)."""
         f = self.friction
-        active = self.board.to_torque(np.asarray(f.fs) / self.coulomb_velocity + np.asarray(f.fv))
-        return np.concatenate([active, np.asarray(self.passive_viscous)])
+        fv, cv = np.asarray(f.fv, dtype=float), np.asarray(self.passive_viscous)
+        if self.friction_law == "regularized":
+            fv = fv + np.asarray(f.fs) / self.coulomb_velocity
+            cv = cv + np.asarray(self.passive_coulomb) / self.coulomb_velocity
+        return np.concatenate([self.board.to_torque(fv), cv])
 
     def quantize(self, theta_a: npt.ArrayLike) -> np.ndarray:
         """Encoder reading [rad] of exact angles [rad] (:func:`gpm.devices.quantize`, no noise)."""

@@ -291,12 +291,19 @@ class Robot:
         return np.eye(6) - A.T @ np.linalg.solve(S, MinvAt.T)
 
     def forward_dynamics(
-        self, theta: npt.ArrayLike, dtheta: npt.ArrayLike, tau_a: npt.ArrayLike
+        self,
+        theta: npt.ArrayLike,
+        dtheta: npt.ArrayLike,
+        tau_a: npt.ArrayLike,
+        elbow_torque: npt.ArrayLike | None = None,
     ) -> np.ndarray:
         """Constrained accelerations ddtheta (6,) [rad/s^2] for active torques tau_a (3,) [N m].
 
         Solves M ddtheta + C dtheta = tau + A^T lambda with A ddtheta + dA dtheta = 0 (eq 15,
         no friction; eq 18 twice differentiated) by Pinocchio's ``constraintDynamics``.
+        ``elbow_torque`` (3,) [N m], default none, is a torque of each elbow joint on Lb_i,
+        with its reaction on La_i (e.g. minus the elbow's friction): tau gains -elbow_torque_i
+        on ta_i and +elbow_torque_i on tb_i (the generalized force of a torque on tb_i - ta_i).
 
         Raises:
             InputError: theta does not close the loops (:meth:`check_closure`), bad shapes or
@@ -306,6 +313,10 @@ class Robot:
         th = self.check_closure(theta)
         tau = np.zeros(6)
         tau[:3] = as_array(tau_a, (3,), "tau_a")
+        if elbow_torque is not None:
+            te = as_array(elbow_torque, (3,), "elbow_torque")
+            tau[:3] -= te
+            tau[3:] = te
         sines = np.abs(kin.chain_sines(th[None])[0])
         if np.count_nonzero(sines < self.singular_tol) > 1:
             # A = [[J1, -J2, 0], [J1, 0, -J3]] keeps rank 4 unless two singular chains have

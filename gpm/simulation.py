@@ -13,7 +13,9 @@ The controller is any callable ``controller(t, theta_a) -> u`` (:class:`Controll
 imports the ``controllers`` package.
 
 Cost: the default "euler" plant (drift-kick-drift Verlet) makes one ``constraintDynamics`` call
-per 0.5 ms step, "rk4" four (measured real-time factors: the README's benchmark section). The
+per 0.5 ms step, "rk4" four; the exact dry friction adds an exact kick on the steps where a dry
+joint stops, starts or reverses, and skips the periods the mechanism spends locked at rest
+(measured real-time factors: the README's benchmark section). The
 records are flat lists of floats: the loop keeps no container per period, so the garbage
 collector does not run during the loop.
 """
@@ -86,9 +88,10 @@ def simulate(
         WorkspaceError: p0 out of reach.
         SingularityError: initial pose at a chain singularity, or the run diverged (state no
             longer finite: a singularity was reached, or the torques are too large for dt).
-        ParameterError: the plant's friction is too stiff for its explicit step (see PlantParams),
-            checked at the initial pose only: dt lambda_max depends on the pose through the
-            constrained inverse inertia, and the check does not follow the run
+        ParameterError: the friction the plant steps explicitly (the regularized law's band, the
+            viscous terms) is too stiff for its step (see PlantParams), checked at the initial
+            pose only: dt lambda_max depends on the pose through the constrained inverse
+            inertia, and the check does not follow the run
             (:func:`gpm.integrator.check_friction_stiffness`).
     """
     plant = PlantParams() if plant is None else plant
@@ -131,9 +134,10 @@ def simulate(
         theta_a_measured=Y,
         command=U,
         tau=TAU,
-        friction=F,
+        friction=F[:, :3],
         constraint_residual=kin.loop_residual(robot.params, th),
         plant=plant,
+        passive_friction=F[:, 3:],
     )
 
 
@@ -223,7 +227,8 @@ def _execute(
     n: int,
     noise: np.ndarray | None,
 ) -> tuple[np.ndarray, ...]:
-    """Run n control periods from (q, v); returns the records Q, V, Y, U, TAU, F.
+    """Run n control periods from (q, v); returns the records Q, V, Y, U, TAU, F (F: the
+    friction of the active joints, then of the elbows, (n+1, 6)).
 
     Per control instant: read the encoders, call the controller, saturate, then advance the
     plant by one period under the held torques. Records are flat Python lists of floats until
@@ -266,7 +271,7 @@ def _execute(
         tm = (saturate(u0, lim) / k, saturate(u1, lim) / k, saturate(u2, lim) / k)
         Ts += tm
         if j == n:
-            Fs += integ.friction_torques(vl, tau)
+            Fs += integ.friction_at(q, v, tm)
             break
         q, v, f = step(q, v, tm, tau)
         Fs += f

@@ -29,6 +29,7 @@ _ARRAYS = (
     "tau",
     "friction",
     "constraint_residual",
+    "passive_friction",
 )
 
 
@@ -46,9 +47,15 @@ class SimulationResult:
             what the board output is :attr:`applied_command`.
         tau: Motor torques after saturation, held over [t_k, t_k+1) (N+1, 3) [N m].
         friction: Active-joint friction at t_k, eq 23 / k incl. zero drift (N+1, 3) [N m]:
-            the joint receives tau - friction.
+            the joint receives tau - friction. Under the exact law (``plant.friction_law``), a
+            joint stuck at t_k (velocity exactly 0) gets the friction that holds it over the
+            first plant step, within d -+ fs (the minimum-norm one when the hold is statically
+            indeterminate, :mod:`gpm.stick_slip`).
         constraint_residual: H(theta) of eq 18 (N+1, 4) [m].
         plant: The plant parameters of the run.
+        passive_friction: Friction torque of each elbow on its relative rate dtb_i - dta_i at
+            t_k (N+1, 3) [N m] (``plant.passive_coulomb``, ``plant.passive_viscous``; zeros
+            when None is given): Lb_i receives -passive_friction relative to La_i.
     """
 
     t: np.ndarray
@@ -61,8 +68,11 @@ class SimulationResult:
     friction: np.ndarray
     constraint_residual: np.ndarray
     plant: PlantParams
+    passive_friction: np.ndarray | None = None
 
     def __post_init__(self) -> None:
+        if self.passive_friction is None:
+            object.__setattr__(self, "passive_friction", np.zeros((self.t.shape[0], 3)))
         for name in _ARRAYS:
             getattr(self, name).flags.writeable = False
 
@@ -134,7 +144,10 @@ class SimulationResult:
                 "simulated time",
                 f"{s['duration']:.3f} s ({int(s['samples'])} samples at {self.plant.period * 1e3:g} ms)",
             ),
-            ("plant", f"{self.plant.integrator}, dt {self.plant.dt * 1e3:g} ms"),
+            (
+                "plant",
+                f"{self.plant.integrator}, dt {self.plant.dt * 1e3:g} ms, {self.plant.friction_law} friction",
+            ),
             ("max |H| (loop closure)", f"{s['max_constraint_residual']:.3g} m"),
             ("max |tau|", f"{s['max_abs_tau']:.4g} N m (limit {self.plant.torque_limit:.4g} N m)"),
             ("saturated commands", f"{100 * s['saturated_fraction']:.2f} %"),

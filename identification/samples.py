@@ -104,14 +104,20 @@ def from_simulation(result: Any, robot: Robot) -> Samples:
     """Exact samples of a :func:`gpm.simulate` run: true states, no quantization, no differentiation.
 
     The accelerations at each instant t_k are the constrained forward dynamics (eq 15) of the true
-    state under the torque the joints received, ``tau - friction`` (both recorded by the simulator);
+    state under the torque the joints received, ``tau - friction`` on the active joints and
+    ``-passive_friction`` at the elbows (all recorded by the simulator);
     the commands are the applied (clipped) ones, ``result.applied_command``. Use
     them to test the identification equations exactly; a real log only has what
     :meth:`RunLog.from_simulation` keeps.
     """
     theta, dtheta = np.asarray(result.theta), np.asarray(result.dtheta)
     net = np.asarray(result.tau) - np.asarray(result.friction)
-    ddtheta = np.array([robot.forward_dynamics(theta[n], dtheta[n], net[n]) for n in range(theta.shape[0])])
+    elbow = -np.asarray(result.passive_friction)
+    if not np.any(elbow):
+        elbow = [None] * theta.shape[0]
+    ddtheta = np.array(
+        [robot.forward_dynamics(theta[n], dtheta[n], net[n], elbow[n]) for n in range(theta.shape[0])]
+    )
     return Samples(result.t, theta, dtheta, ddtheta, result.applied_command)
 
 

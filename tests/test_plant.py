@@ -25,8 +25,11 @@ def test_defaults() -> None:
     assert plant.torque_limit == pytest.approx(32767 / 1481.6) == pytest.approx(22.116, abs=1e-3)
     assert plant.encoder_resolution == pytest.approx(2 * math.pi / 2**17)  # 4.8e-5 rad
     assert plant.friction == TABLE2 and plant.integrator == "euler"
+    assert plant.friction_law == "exact" and plant.viscous_at == "midpoint"  # issue 13
+    assert plant.passive_coulomb == plant.passive_viscous == (0.0, 0.0, 0.0)
     assert plant.baumgarte_gains == (4e6, 2e3)  # deadbeat 1/dt^2, 1/dt
-    assert PlantParams(integrator="rk4").baumgarte_gains == (400.0, 40.0)  # w = 20 rad/s, critical
+    rk4 = PlantParams(integrator="rk4", friction_law="regularized")  # Table 2's fs: a smooth law
+    assert rk4.baumgarte_gains == (400.0, 40.0)  # w = 20 rad/s, critical
     assert PlantParams(baumgarte=(1, 2)).baumgarte_gains == (1.0, 2.0)
     assert PlantParams(encoder_counts=None).encoder_resolution == 0.0
 
@@ -55,7 +58,8 @@ def test_friction_is_eq23_outside_the_coulomb_band(v: list[float]) -> None:
 
 
 def test_friction_band_is_linear_and_continuous() -> None:
-    plant = PlantParams(coulomb_velocity=0.02)
+    """The regularized law (the plant before issue 13): a linear band of half-width v_c."""
+    plant = PlantParams(coulomb_velocity=0.02, friction_law="regularized")
     fs, d = (D_PLUS_FS - D_MINUS_FS) / 2, (D_PLUS_FS + D_MINUS_FS) / 2
     np.testing.assert_allclose(plant.friction_torque([0.0, 0.0, 0.0]), d / K, rtol=1e-12)
     np.testing.assert_allclose(plant.friction_torque([0.01] * 3), (d + fs / 2 + FV * 0.01) / K, rtol=1e-12)

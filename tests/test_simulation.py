@@ -148,21 +148,30 @@ def test_euler_energy_error_is_first_order(robot: gpm.Robot, dp) -> None:
     assert 1.7 < errors[0] / errors[1] < 2.3
 
 
-@pytest.mark.parametrize("integrator", ["euler", "rk4"])
-def test_energy_never_increases_with_friction(robot: gpm.Robot, integrator: str) -> None:
-    """Table 2 friction without the zero drift d (a board offset that does work): E never rises.
+@pytest.mark.parametrize(
+    ("integrator", "law"), [("euler", "exact"), ("euler", "regularized"), ("rk4", "regularized")]
+)
+def test_energy_never_increases_with_friction(robot: gpm.Robot, integrator: str, law: str) -> None:
+    """Table 2 friction without the zero drift d (a board offset that does work): E never rises,
+    under the exact dry friction (default) and the regularized law.
 
     Margin: while E > 1e-3 E0 friction removes at least 7 % of E per 2 ms sample, against a
     per-sample energy error of at most 2.3e-5 E0 (Euler) or 1.2e-10 E0 (RK4) without friction; the
-    tolerance 1e-12 E0 only absorbs rounding once the robot has stopped (E ~ 1e-27 E0).
+    tolerance 1e-12 E0 only absorbs rounding once the robot has stopped (E ~ 1e-27 E0). The exact
+    law stops the mechanism for good: E = 0 exactly at the end (a locked mechanism's velocity is
+    set to zero), where the regularized law only decays.
     """
     theta0 = robot.inverse_kinematics(P0)
     dtheta0 = cf.velocity_map(robot.params, theta0) @ np.array([0.5, -0.3])
-    plant = PlantParams(**{**IDEAL, "friction": scaled_friction(TABLE2, d=0.0)}, integrator=integrator)
+    plant = PlantParams(
+        **{**IDEAL, "friction": scaled_friction(TABLE2, d=0.0)}, integrator=integrator, friction_law=law
+    )
     res = simulate(robot, idle, 1.0, theta0=theta0, dtheta0=dtheta0, plant=plant)
     E = kinetic_energy(robot.params, res.theta, res.dtheta)
     assert np.max(np.diff(E)) <= 1e-12 * E[0]
     assert E[-1] < 1e-6 * E[0]  # friction acted
+    if law == "exact":
+        assert E[-1] == 0.0 and np.all(res.dtheta[-1] == 0.0)
 
 
 @pytest.mark.parametrize(("baumgarte", "bound"), [(None, 1e-6), ((0.0, 0.0), math.inf)])
@@ -251,8 +260,9 @@ def test_friction_matches_the_closed_form(robot: gpm.Robot, case: str) -> None:
     by 1e-2 to 0.3 rad; the fast Euler path is within 5 % of that change (measured 1e-2 %, 1 %)."""
     theta0, free = reference_zoh()
     ideal = {"command_limit": math.inf, "encoder_counts": None, "dt": 0.25e-3}
-    if case == "table2":
-        ideal["coulomb_velocity"] = vc = 0.01
+    if case == "table2":  # the regularized law (eq23 above); the exact law: tests/test_stick_slip*.py
+        ideal |= {"coulomb_velocity": 0.01, "friction_law": "regularized"}
+        vc = 0.01
         f = lambda dth: np.concatenate([eq23(dth[:3], vc), np.zeros(3)])  # noqa: E731
     else:
         ideal |= {"friction": Friction.none(), "passive_viscous": tuple(C_PASSIVE)}
@@ -464,9 +474,14 @@ def test_initial_point_out_of_the_workspace_is_refused(robot: gpm.Robot) -> None
         ({"seed": -1}, gpm.InputError, r"seed=-1 must be an integer >= 0"),
         ({"seed": 1.5}, gpm.InputError, r"seed=1\.5 must be an integer"),
         (
-            {"plant": PlantParams(coulomb_velocity=1e-4)},
+            {"plant": PlantParams(coulomb_velocity=1e-4, friction_law="regularized")},
             gpm.ParameterError,
             r"friction too stiff .* raise coulomb_velocity=0\.0001 rad/s or lower dt",
+        ),
+        (
+            {"plant": PlantParams(passive_viscous=(200.0, 200.0, 200.0))},  # dt lambda_max 2.9
+            gpm.ParameterError,
+            r"friction too stiff .* steepest slope 200 N m s/rad\); lower the viscous coefficients or dt",
         ),
     ],
 )
