@@ -91,19 +91,23 @@ def factor(W: Sequence[Sequence[float]]) -> list[Row]:
     m = len(W)
     if m == 0:
         return []
-    j1 = max(range(m), key=lambda i: W[i][i])
-    p1 = W[j1][j1]
+    j1, p1 = 0, W[0][0]
+    for i in range(1, m):
+        if W[i][i] > p1:
+            j1, p1 = i, W[i][i]
     if not p1 > 0.0:
         return [() for _ in range(m)]
     s1 = math.sqrt(p1)
-    c1 = [W[i][j1] / s1 for i in range(m)]
-    rest = [W[i][i] - c1[i] * c1[i] for i in range(m)]
-    j2 = max(range(m), key=lambda i: rest[i])
-    p2 = rest[j2]
+    c1 = [row[j1] / s1 for row in W]
+    j2, p2 = 0, -1.0
+    for i in range(m):
+        r = W[i][i] - c1[i] * c1[i]
+        if r > p2:
+            j2, p2 = i, r
     if m == 1 or not p2 > RANK_TOL * p1:
         return [(x,) for x in c1]
-    s2 = math.sqrt(p2)
-    return [(c1[i], (W[i][j2] - c1[i] * c1[j2]) / s2) for i in range(m)]
+    s2, c12 = math.sqrt(p2), c1[j2]
+    return [(x, (row[j2] - x * c12) / s2) for x, row in zip(c1, W, strict=True)]
 
 
 def minimize_1d(

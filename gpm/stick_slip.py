@@ -55,6 +55,7 @@ minimum-norm one (:func:`gpm.static_hold.holding_forces`).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from operator import itemgetter, mul
 
 import numpy as np
 import pinocchio as pin
@@ -133,13 +134,25 @@ class StickSlip:
         self.model, self.data, self.cmodels, self.cdatas, self.prox = model, data, cmodels, cdatas, prox
         self.nv = model.nv
         self.h, self.dof = float(dt), int(dof)
-        self.hp = 0.5 * self.h if viscous_at == "midpoint" else 0.0
+        self.predict = 0.5 if viscous_at == "midpoint" else 0.0  # w + predict (w - w_prev)
         self.elements = tuple(JointFriction(*e) for e in elements)
         self.dry = tuple(e for e in self.elements if e.fs > 0.0)
         self.smooth = tuple(e for e in self.elements if e.fs == 0.0)
         self.dry_dofs = tuple(e.index for e in self.dry)
         self.motor_dofs = tuple(motor_dofs)
-        self.bare_motors = tuple(d for d in self.motor_dofs if d not in dofs)  # no friction there
+        # per element, for the step loop: (coordinate, its motor's place in tm (len(tm): none), d,
+        # fs, fv, the viscous prediction folded into the kernel's offset and slope:
+        # d + fs sign(w) + fv (w + c (w - w_prev)) = (d - c fv w_prev) + fs sign(w) + (1 + c) fv w)
+        c, nm = self.predict, len(self.motor_dofs)
+        place = {d: k for k, d in enumerate(self.motor_dofs)}
+        self._dry_loop = tuple(
+            (e.index, place.get(e.index, nm), e.d, e.fs, c * e.fv, (1.0 + c) * e.fv) for e in self.dry
+        )
+        self._smooth_loop = tuple(
+            (e.index, place.get(e.index, nm), e.d, c * e.fv, (1.0 + c) * e.fv) for e in self.smooth
+        )
+        # motors on a coordinate without friction: (coordinate, place in tm)
+        self.bare_motors = tuple((d, k) for k, d in enumerate(self.motor_dofs) if d not in dofs)
         self.drifts = (self.h,) * (int(substeps) - 1) + (0.5 * self.h,)
         self.counts = {"fast_steps": 0, "kicks": 0, "locked_periods": 0, "fallbacks": 0}
         report = dofs if report is None else list(report)
@@ -151,11 +164,13 @@ class StickSlip:
                 expected=f"a superset of {dofs}",
             )
         self._slots = tuple(report.index(i) for i in dofs)  # element j -> its place in the record
+        self._record = tuple((k, *e) for k, e in zip(self._slots, self.elements, strict=True))
+        dd = self.dry_dofs
+        self._take = itemgetter(*dd) if len(dd) > 1 else (lambda row: tuple(row[d] for d in dd))  # S row
         self._slot = {i: report.index(i) for i in dofs}
         self._nreport = len(report)
         self._buf = np.zeros(self.nv)
-        self._ap = [0.0] * self.nv  # the previous step's acceleration (viscous_at="midpoint")
-        self._last: tuple | None = None  # (v array, its values) last returned: validates _ap
+        self._last: tuple | None = None  # (v array, its values, the previous step's) last returned
         self._lock: tuple | None = None  # (state and torques, friction) of the last locked period
 
     # ------------------------------------------------------------------ one control period
@@ -174,78 +189,74 @@ class StickSlip:
             start [N m] (module docstring) on the ``report`` coordinates.
         """
         h, nv, buf = self.h, self.nv, self._buf
-        tml = [0.0] * nv
-        for d, t in zip(self.motor_dofs, tm, strict=True):
-            tml[d] = t
-        for d in self.bare_motors:
-            buf[d] = tml[d]
+        tq = (*tm, 0.0)  # the motor torques, and 0 for an element without a motor
+        for d, k in self.bare_motors:
+            buf[d] = tq[k]
         vl = v.tolist()
-        last = self._last
-        ap = self._ap if last is not None and v is last[0] and vl == last[1] else [0.0] * nv
+        last = self._last  # the previous step's rates, if v is the state last returned
+        vp = last[2] if last is not None and v is last[0] and vl == last[1] else vl
         if self.dry and not any(vl):  # at rest: locked for the whole period?
-            f = self._locked_friction(q, v, vl, tml)
+            f = self._locked_friction(q, v, vl, tm)
             if f is not None:
                 self.counts["locked_periods"] += 1
-                self._ap, self._last = [0.0] * nv, (v, vl)
+                self._last = (v, vl, vl)
                 return q, v, f
         record = [0.0] * self._nreport  # eq 23 at t_k
-        for slot, (i, d, fs, fv) in zip(self._slots, self.elements, strict=True):
+        for slot, i, d, fs, fv in self._record:
             record[slot] = friction(vl[i], d, fs, fv)
         solve, model, data, cms, cds, prox = (
             pin.constraintDynamics, self.model, self.data, self.cmodels, self.cdatas, self.prox,
         )  # fmt: skip
-        dry, smooth, dry_dofs, hp = self.dry, self.smooth, self.dry_dofs, self.hp
+        dry, smooth, dry_dofs = self._dry_loop, self._smooth_loop, self.dry_dofs
         fast = 0
         q = daxpy(v, q, nv, 0.5 * h)
         for step, drift in enumerate(self.drifts):
-            if step:
-                vl = v.tolist()
             moving = True
-            for i, d, fs, fv in dry:  # Coulomb at the current sign (eq 23, exact sign); none if stuck
+            for i, m, d, fs, fc, f1 in dry:  # Coulomb at the current sign (eq 23); none if stuck
                 w = vl[i]
                 if w != 0.0:
-                    buf[i] = tml[i] - friction(w, d, fs, fv) - fv * hp * ap[i]
+                    buf[i] = tq[m] - friction(w, d - fc * vp[i], fs, f1)
                 else:
-                    buf[i] = tml[i] - d
+                    buf[i] = tq[m] - d
                     moving = False
-            for i, d, _, fv in smooth:
-                buf[i] = tml[i] - friction(vl[i], d, 0.0, fv) - fv * hp * ap[i]
+            for i, m, d, fc, f1 in smooth:
+                buf[i] = tq[m] - friction(vl[i], d - fc * vp[i], 0.0, f1)
             a = solve(model, data, q, v, buf, cms, cds, prox)
-            al = a.tolist()
-            if moving:
+            if moving:  # the trial kick, in place; kept if every dry element keeps its sign
+                v = daxpy(a, v, nv, h)
+                vn = v.tolist()
                 for i in dry_dofs:
-                    w = vl[i]
-                    if w * (w + h * al[i]) <= 0.0:  # stops or reverses within the step
+                    if vn[i] * vl[i] <= 0.0:  # stops or reverses within the step
                         moving = False
                         break
-            if moving:  # every dry element slips and keeps its sign: the trial is the kick
-                fast += 1
-                ap = al
-                v = daxpy(a, v, nv, h)
-                q = daxpy(v, q, nv, drift)
-                continue
-            vn, held, locked = self._kick(vl, al)
+                else:
+                    fast += 1
+                    q = daxpy(v, q, nv, drift)
+                    vp, vl = vl, vn
+                    continue
+                v = np.array(vl)  # undone: the exact kick below
+            vn, held, locked = self._kick(vl, a.tolist())
             if step == 0:
                 for j, f in held.items():
                     record[j] = f
             if locked:  # the rest of the period repeats this kick exactly: v = 0, q fixed
-                v, ap = np.zeros(nv), [0.0] * nv
+                v, vp, vl = np.zeros(nv), [0.0] * nv, [0.0] * nv
                 break
-            ap = [(x - y) / h for x, y in zip(vn, vl, strict=True)]
             v = np.array(vn)
             q = daxpy(v, q, nv, drift)
+            vp, vl = vl, vn
         self.counts["fast_steps"] += fast
-        self._ap, self._last = ap, (v, v.tolist())
+        self._last = (v, vl, vp)
         return q, v, tuple(record)
 
     def friction_at(self, q: np.ndarray, v: np.ndarray, tm: Sequence[float]) -> tuple[float, ...]:
         """The friction torques [N m] at the state (q, v) under held ``tm``, as :meth:`advance`
         reports them for a period starting there (the stepper's state is kept)."""
-        saved = (self._ap, self._last, self._lock, dict(self.counts))
+        saved = (self._last, self._lock, dict(self.counts))
         try:
             return self.advance(np.array(q, dtype=float), np.array(v, dtype=float), tm)[2]
         finally:
-            self._ap, self._last, self._lock, self.counts = saved
+            self._last, self._lock, self.counts = saved
 
     # ------------------------------------------------------------------ the exact kick
     def _kick(self, vl: list[float], al: list[float]) -> tuple[list[float], dict[int, float], bool]:
@@ -259,20 +270,23 @@ class StickSlip:
         h, nv, dry = self.h, self.nv, self.dry
         kinv = self.data.constraint_chol.inverse()  # KKT inverse at the trial's configuration
         nc = kinv.shape[0] - nv
-        KS = kinv[nc:, [nc + d for d in self.dry_dofs]].tolist()  # K S^T (nv, m) [1/(kg m^2)]
-        psi0 = [e.fs * h * (1.0 if vl[e.index] > 0.0 else -1.0) if vl[e.index] != 0.0 else 0.0 for e in dry]
-        vf = [
-            x + h * a + sum(k * p for k, p in zip(row, psi0, strict=True))
-            for x, a, row in zip(vl, al, KS, strict=True)
-        ]
+        take = self._take
+        KS = [take(row) for row in kinv[nc:, nc:].tolist()]  # K S^T (nv, m) [1/(kg m^2)]
+        psi0, stuck0, lines, sector = [], [], [], []
+        for j, (i, _, fs, _) in enumerate(dry):  # the trial's impulses, and the likely candidates
+            w, wt = vl[i], vl[i] + h * al[i]
+            psi0.append(0.0 if w == 0.0 else (fs * h if w > 0.0 else -fs * h))
+            if w == 0.0:
+                stuck0.append(j)
+            elif w * wt < 0.0:
+                lines.append(j)  # reverses within the step
+            sector.append(1.0 if wt >= 0.0 else -1.0)
+        vf = [x + h * a + sum(map(mul, row, psi0)) for x, a, row in zip(vl, al, KS, strict=True)]
         ws = [vf[d] for d in self.dry_dofs]
-        stuck0 = [j for j, d in enumerate(self.dry_dofs) if vl[d] == 0.0]
-        reversing = [j for j, d in enumerate(self.dry_dofs) if vl[d] * (vl[d] + h * al[d]) < 0.0]
-        sector = [1.0 if vl[d] + h * al[d] >= 0.0 else -1.0 for d in self.dry_dofs]
         bs = factor([KS[d] for d in self.dry_dofs])
         sg = [e.fs * h for e in dry]
         can_lock = len(bs[0]) == self.dof
-        kick = solve_kick(bs, ws, sg, can_lock, stuck0 + reversing, sector, len(stuck0) == len(dry))
+        kick = solve_kick(bs, ws, sg, can_lock, stuck0 + lines, sector, len(stuck0) == len(dry))
         if kick.fallback:
             self.counts["fallbacks"] += 1
         psi = kick.psi
@@ -281,7 +295,7 @@ class StickSlip:
         held = {self._slot[dry[j].index]: dry[j].d + psi[j] / h for j in stuck0}
         if kick.kind == LOCK:
             return [0.0] * nv, held, True
-        vn = [x - sum(k * p for k, p in zip(row, psi, strict=True)) for x, row in zip(vf, KS, strict=True)]
+        vn = [x - sum(map(mul, row, psi)) for x, row in zip(vf, KS, strict=True)]
         for j in kick.stuck:
             vn[self.dry_dofs[j]] = 0.0
         return vn, held, False
@@ -300,16 +314,16 @@ class StickSlip:
         return [(fk - e.d) * h for fk, e in zip(f, dry, strict=True)]
 
     def _locked_friction(
-        self, q: np.ndarray, v: np.ndarray, vl: list[float], tml: list[float]
+        self, q: np.ndarray, v: np.ndarray, vl: list[float], tm: Sequence[float]
     ) -> tuple[float, ...] | None:
         """The friction record of a period spent locked from rest, or None if the mechanism
         does not lock under these torques (cached while the state and torques stay the same)."""
-        key = (q.tobytes(), tuple(tml))
+        key = (q.tobytes(), tuple(tm))
         if self._lock is not None and self._lock[0] == key:
             return self._lock[1]
-        buf = self._buf
-        for i, d, _, _ in self.elements:  # at rest: offsets only (no viscous, Coulomb implicit)
-            buf[i] = tml[i] - d
+        buf, tq = self._buf, (*tm, 0.0)
+        for i, m, d, *_ in self._dry_loop + self._smooth_loop:  # at rest: offsets (Coulomb implicit)
+            buf[i] = tq[m] - d
         al = pin.constraintDynamics(self.model, self.data, q, v, buf, self.cmodels, self.cdatas, self.prox)
         kicks = self.counts["kicks"]
         _, held, locked = self._kick(vl, al.tolist())
