@@ -74,7 +74,8 @@ def friction_regressor(Pa: np.ndarray, dta: np.ndarray) -> np.ndarray:
 
 
 def friction_hints(dta: np.ndarray) -> dict[str, str]:
-    """Why a friction column may be zero: the joint never moves in that direction."""
+    """Why a friction column may be zero: the joint never moves in that direction (dta (n, 3),
+    or joint velocities (n, 6), active first [rad/s])."""
     hints = {}
     for k in range(3):
         if not np.any(dta[:, k] > 0):

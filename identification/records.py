@@ -60,4 +60,5 @@ def full_record(fr: FullResult) -> dict[str, Any]:
         "condition_number": fr.cond,
         "residual_sigma": fr.sigma,
         "samples_used": fr.n_samples,
+        "passive_friction": fr.passive.as_dict(),
     }

@@ -85,15 +85,19 @@ class Samples:
             self.t[i], self.theta[i], self.dtheta[i], self.ddtheta[i], self.command[i], self.measured
         )
 
-    def moving_mask(self, threshold: float) -> np.ndarray:
-        """True (N,) where every active joint moves: |dta_i| > threshold [rad/s], i = 1, 2, 3.
+    def moving_mask(self, threshold: float, elbows: tuple[int, ...] = ()) -> np.ndarray:
+        """True (N,) where every active joint moves: |dta_i| > threshold [rad/s], i = 1, 2, 3,
+        and so does each elbow of ``elbows`` (0-based) relative to its link, |dtb_i - dta_i|.
 
         Eq 23's sign(dta_i) is undefined at rest, and an estimated velocity near zero may have
-        the wrong sign.
+        the wrong sign (likewise an elbow's, when its friction is identified).
         """
         if not (np.isfinite(threshold) and threshold >= 0):
             raise InputError(f"velocity_threshold={threshold!r} rad/s must be finite and >= 0")
-        return np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1)
+        keep = np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1)
+        for i in elbows:
+            keep &= np.abs(self.dtheta[:, 3 + i] - self.dtheta[:, i]) > threshold
+        return keep
 
     def moving(self, threshold: float) -> Samples:
         """The samples of :meth:`moving_mask`."""

@@ -63,6 +63,7 @@ class IdentificationReport:
         truth_k: The plant's k [counts/(N m)].
         truth_friction: The plant's friction (board units).
         truth_base: The true base parameters pi_base [SI] (from the simulated robot).
+        truth_passive: The plant's elbow friction (viscous (3,) [N m s/rad], Coulomb (3,) [N m]).
         conditions: Condition numbers {"circle": {"paper", "full"}, "excitation": {...}} of the
             two reference paths (analytic states, one lap / period), besides those of this run.
         timing: Wall times [s]: "simulate", "prepare" (log to samples), "paper", "full", "identify".
@@ -79,6 +80,7 @@ class IdentificationReport:
     truth_friction: Friction
     truth_base: np.ndarray
     conditions: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    truth_passive: tuple[tuple[float, ...], tuple[float, ...]] = ((0.0,) * 3, (0.0,) * 3)
     timing: Mapping[str, float] = field(default_factory=dict)
 
     def _truth(self) -> dict[str, Any]:
@@ -116,7 +118,11 @@ class IdentificationReport:
             "base parameters [kg, kg m, kg m^2]",
             "paper_method": {**paper, "z": _z(paper, p.std[0], p.std[1:4], p.fs_std, p.d_std, truth)},
             "full_method": {**full, "k_z": (fr.k - self.truth_k) / fr.k_std, "base_parameters": base},
-            "truth": truth,
+            "truth": {
+                **truth,
+                "passive_fv_si": list(self.truth_passive[0]),
+                "passive_fs_si": list(self.truth_passive[1]),
+            },
             "relative_error": {
                 "paper_method": _relative(paper, {k: truth[k] for k in ("k", "fv", "fs", "d")}),
                 "full_method": _relative(full, {k: truth[k] for k in ("k", "fv", "fs", "d")}),
@@ -174,6 +180,14 @@ class IdentificationReport:
             f"residual sigma {f['residual_sigma']:.4g} counts"
         )
         lines.append(f"standard deviations: {f['std_kind']}; z = (k*value - k*true) / std")
+        if estimated := self.full.passive.elbows:
+            tv, tc = self.truth_passive
+            lines.append("passive joints' friction (on dtb_i - dta_i), identified; true in SI:")
+            lines += [
+                f"  {line}; true fv {tv[i]:.3g} N m s/rad, fs {tc[i]:.3g} N m"
+                for i, line in enumerate(self.full.passive.lines())
+                if i in estimated
+            ]
         cond = d["condition_numbers"]
         lines.append("")
         lines.append(

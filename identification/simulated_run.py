@@ -56,6 +56,7 @@ def identify(
     exact: bool = False,
     seed: int = 0,
     progress: Callable[[str], object] | None = None,
+    passive_friction: bool = False,
 ) -> IdentificationReport:
     """Simulate an identification run and identify with both methods (module docstring).
 
@@ -72,6 +73,8 @@ def identify(
             :meth:`gpm.Robot.forward_dynamics` of the recorded state and torque) instead of the log.
         seed: Seed of the simulation's random elements.
         progress: Called with a short message before each stage.
+        passive_friction: Also identify the elbows' friction by the full method
+            (:func:`identification.full_method.identify_full`).
 
     Returns:
         The report.
@@ -119,7 +122,7 @@ def identify(
     say("identifying: full method")
     start = time.perf_counter()
     base = inertial.base_parameters(robot)
-    full = identify_full(robot, samples, base=base)
+    full = identify_full(robot, samples, base=base, passive_friction=passive_friction)
     timing["full"] = time.perf_counter() - start
     timing["identify"] = timing["prepare"] + timing["paper"] + timing["full"]
 
@@ -139,6 +142,7 @@ def identify(
         truth_k=plant.board.k,
         truth_friction=plant.friction,
         truth_base=base.of(inertial.standard_parameters(robot)),
+        truth_passive=(plant.passive_viscous, plant.passive_coulomb),
         conditions=MappingProxyType({k: MappingProxyType(v) for k, v in conditions.items()}),
         timing=MappingProxyType(timing),
     )

@@ -125,20 +125,25 @@ def stack(
     parallel_cutoff: float | None,
     weights: npt.ArrayLike | None,
     min_samples: int,
+    elbows: tuple[int, ...] = (),
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Stacked (m, c) system and the mask of used samples, from W (N, r, c), y (N, r) (module docstring).
+
+    ``elbows``: elbows (0-based) whose friction is identified; their relative rates must exceed
+    the threshold too (:meth:`identification.samples.Samples.moving_mask`).
 
     Raises:
         IdentificationError: fewer than ``min_samples`` samples left after the selection.
     """
     n = len(samples)
     w = sample_weights(weights, n)
-    mask = samples.moving_mask(velocity_threshold)
+    mask = samples.moving_mask(velocity_threshold, elbows)
     used = int(mask.sum())
     if used < min_samples:
+        also = f" and |dtb_i - dta_i| of elbows {[i + 1 for i in elbows]}" if elbows else ""
         raise IdentificationError(
-            f"only {used} of {n} samples have every |dta_i| > {velocity_threshold!r} rad/s: need at "
-            f"least {min_samples} for {W.shape[2]} parameters"
+            f"only {used} of {n} samples have every |dta_i|{also} > {velocity_threshold!r} rad/s: need "
+            f"at least {min_samples} for {W.shape[2]} parameters"
         )
     if parallel_cutoff is not None:
         W = parallel_filter(W, samples.t, parallel_cutoff)
@@ -164,6 +169,7 @@ def fit(
     *,
     rank: int | None = None,
     covariance: str = "hac",
+    elbows: tuple[int, ...] = (),
 ) -> tuple[Fit, np.ndarray, np.ndarray]:
     """:func:`stack` then :func:`identification.lstsq.solve`, one sample per parameter at least.
 
@@ -171,8 +177,8 @@ def fit(
         W, y: Per-sample equations (N, r, c) and (N, r).
         samples: Their samples.
         names: Parameter names (c,).
-        hints: Reasons for zero columns from the used samples' active velocities (n, 3) [rad/s].
-        velocity_threshold, parallel_cutoff, weights: See :func:`stack`.
+        hints: Reasons for zero columns from the used samples' joint velocities (n, 6) [rad/s].
+        velocity_threshold, parallel_cutoff, weights, elbows: See :func:`stack`.
         cond_limit, cond_warn: See :func:`identification.lstsq.solve`.
         rank: Independent equations per sample (default r), for the degrees of freedom.
         covariance: "hac" (Newey-West over the samples' positions in time) or "white".
@@ -191,13 +197,14 @@ def fit(
         parallel_cutoff=parallel_cutoff,
         weights=weights,
         min_samples=len(names),
+        elbows=elbows,
     )
     used = time_positions(samples.t)[mask]
     result = solve(
         Ws,
         ys,
         names,
-        hints=hints(samples.dtheta[mask, :3]),
+        hints=hints(samples.dtheta[mask]),
         cond_limit=cond_limit,
         cond_warn=cond_warn,
         equations=(r if rank is None else rank) * int(mask.sum()),
