@@ -90,3 +90,16 @@ def test_run_quick_returns_finite_figures() -> None:
     header = report.table().splitlines()[0].split()
     assert header == ["quantity", "gpm", "baseline", "ratio", "target", "met"]
     assert messages
+
+
+def test_plant_speed_table_has_both_friction_laws() -> None:
+    """The real-time factors of the exact law (the default, first) and of the regularized one."""
+    from gpm.app.bench.plant_speed import plant_speeds, table
+
+    speeds = plant_speeds("circle-0.5", repeats=1)
+    assert [s.law for s in speeds] == ["exact", "regularized"]
+    for s in speeds:
+        assert math.isfinite(s.closed_loop) and s.closed_loop > 0 and s.plant_alone > 0
+        assert s.closed_loop_range[0] <= s.closed_loop <= s.closed_loop_range[1]
+    text = table(speeds, "circle-0.5")
+    assert "exact" in text and "regularized" in text and "closed loop (apd-qp)" in text
