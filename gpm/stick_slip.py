@@ -24,8 +24,8 @@ Dynamical Systems", 2008, ch. 10). Per step:
 1. *trial*: one ``constraintDynamics`` (the two closures, Baumgarte drift control) with each
    slipping element's Coulomb torque at its current sign, a stuck element's at zero;
 2. *fast path*: if every dry element slips and keeps its sign over the step, the trial is the
-   exact kick (the Coulomb torque is constant on the step); the usual case (about 95 % of the
-   steps on circle-0.2);
+   exact kick (the Coulomb torque is constant on the step); the usual case (on circle-0.2, 95 %
+   of the steps under the paper's PD, 99.4 % under the augmented PD with the QP);
 3. otherwise the *exact kick*: the elements' Delassus matrix W = S K S^T and the columns K S^T
    of the constrained inverse inertia from the KKT inverse that the trial has just factorised
    (no second solve), the free velocity v_f = v_trial + K S^T psi_trial, and the exact impulses

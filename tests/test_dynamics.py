@@ -166,6 +166,18 @@ def test_forward_dynamics_hand_case_at_rest(robot):
     np.testing.assert_allclose(ddtheta, G @ ddp, rtol=0, atol=1e-10 * np.abs(ddtheta).max())
 
 
+def test_forward_dynamics_with_elbow_torques(robot):
+    """A torque te_i of elbow joint i on Lb_i (reaction on La_i) is the generalized force
+    -te_i on ta_i, +te_i on tb_i (power te_i (dtb_i - dta_i)): the KKT solve of eq 15 with it."""
+    theta = robot.inverse_kinematics((0.2165, 0.25))
+    dtheta = cf.velocity_map(P0, theta) @ np.array([0.1, -0.2])
+    tau_a, te = np.array([0.3, -0.2, 0.1]), np.array([0.05, -0.02, 0.03])
+    ddtheta = robot.forward_dynamics(theta, dtheta, tau_a, elbow_torque=te)
+    expected, _ = cf.kkt_forward_dynamics(P0, theta, dtheta, np.concatenate([tau_a - te, te]))
+    np.testing.assert_allclose(ddtheta, expected, rtol=0, atol=_fd_tolerance(expected))
+    assert np.max(np.abs(ddtheta - robot.forward_dynamics(theta, dtheta, tau_a))) > 1e-2  # [rad/s^2]
+
+
 # ------------------------------------------------------------------ projector (eq 22)
 @PROPERTY
 @given(p=reachable_points(), dp=ee_velocities(), tau_a=active_torques())
