@@ -86,14 +86,18 @@ class Samples:
             self.t[i], self.theta[i], self.dtheta[i], self.ddtheta[i], self.command[i], self.measured
         )
 
-    def moving_mask(self, threshold: float) -> np.ndarray:
-        """True (N,) where every active joint moves: |dta_i| > threshold [rad/s], i = 1, 2, 3.
+    def moving_mask(self, threshold: float, elbows: tuple[int, ...] = ()) -> np.ndarray:
+        """True (N,) where every active joint moves: |dta_i| > threshold [rad/s], i = 1, 2, 3,
+        and so does each elbow of ``elbows`` (0-based) relative to its link, |dtb_i - dta_i|.
 
         Eq 23's sign(dta_i) is undefined at rest, and an estimated velocity near zero may have
-        the wrong sign.
+        the wrong sign (likewise an elbow's, when its friction is identified).
         """
         threshold = positive("velocity_threshold", threshold, "rad/s", allow_zero=True)
-        return np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1)
+        keep = np.all(np.abs(self.dtheta[:, :3]) > threshold, axis=1)
+        for i in elbows:
+            keep &= np.abs(self.dtheta[:, 3 + i] - self.dtheta[:, i]) > threshold
+        return keep
 
     def moving(self, threshold: float) -> Samples:
         """The samples of :meth:`moving_mask`."""
@@ -104,14 +108,20 @@ def from_simulation(result: Any, robot: Robot) -> Samples:
     """Exact samples of a :func:`gpm.simulate` run: true states, no quantization, no differentiation.
 
     The accelerations at each instant t_k are the constrained forward dynamics (eq 15) of the true
-    state under the torque the joints received, ``tau - friction`` (both recorded by the simulator);
+    state under the torque the joints received, ``tau - friction`` on the active joints and
+    ``-passive_friction`` at the elbows (all recorded by the simulator);
     the commands are the applied (clipped) ones, ``result.applied_command``. Use
     them to test the identification equations exactly; a real log only has what
     :meth:`RunLog.from_simulation` keeps.
     """
     theta, dtheta = np.asarray(result.theta), np.asarray(result.dtheta)
     net = np.asarray(result.tau) - np.asarray(result.friction)
-    ddtheta = np.array([robot.forward_dynamics(theta[n], dtheta[n], net[n]) for n in range(theta.shape[0])])
+    elbow = -np.asarray(result.passive_friction)
+    if not np.any(elbow):
+        elbow = [None] * theta.shape[0]
+    ddtheta = np.array(
+        [robot.forward_dynamics(theta[n], dtheta[n], net[n], elbow[n]) for n in range(theta.shape[0])]
+    )
     return Samples(result.t, theta, dtheta, ddtheta, result.applied_command)
 
 
