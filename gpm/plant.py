@@ -45,9 +45,12 @@ from gpm.errors import ParameterError
 from gpm.friction import TABLE2, Friction
 from gpm.stick_slip import VISCOUS_AT
 from gpm.units import Board
-from gpm.validation import as_array, choice, number, positive
+from gpm.validation import as_array, choice, number, positive, values
 
 INTEGRATORS = ("euler", "rk4")
+
+MAX_SUBSTEPS = 10_000
+"""Largest number of plant steps per control period (0.2 us at 2 ms): a guard against exhausting memory."""
 
 FRICTION_LAWS = ("exact", "regularized")
 """Dry-friction laws of the plant (module docstring)."""
@@ -160,6 +163,14 @@ class PlantParams:
                 value=self.dt,
                 expected=f"{self.board.period} s / an integer",
             )
+        if round(ratio) > MAX_SUBSTEPS:
+            raise ParameterError(
+                f"plant dt={self.dt!r} s makes {round(ratio)} steps per control period, above the largest "
+                f"accepted {MAX_SUBSTEPS}",
+                name="dt",
+                value=self.dt,
+                expected=f">= {self.board.period / MAX_SUBSTEPS:g} s",
+            )
         choice("plant integrator", self.integrator, INTEGRATORS, ParameterError)
         choice("plant friction_law", self.friction_law, FRICTION_LAWS, ParameterError)
         choice("plant viscous_at", self.viscous_at, VISCOUS_AT, ParameterError)
@@ -223,7 +234,7 @@ class PlantParams:
     # ------------------------------------------------------------------ the models
     def motor_torque(self, command: npt.ArrayLike) -> np.ndarray:
         """Motor torques [N m] of commands [counts]: saturate(u, u_max) / k (:mod:`gpm.devices`)."""
-        u = np.asarray(command, dtype=float)
+        u = values(command, "command", "counts")
         out = np.array([devices.saturate(x, self.command_limit) for x in u.ravel().tolist()])
         return self.board.to_torque(out.reshape(u.shape))
 
@@ -263,6 +274,6 @@ class PlantParams:
 
     def quantize(self, theta_a: npt.ArrayLike) -> np.ndarray:
         """Encoder reading [rad] of exact angles [rad] (:func:`gpm.devices.quantize`, no noise)."""
-        th = np.asarray(theta_a, dtype=float)
+        th = values(theta_a, "theta_a", "rad")
         r = self.encoder_resolution
         return np.array([devices.quantize(x, r) for x in th.ravel().tolist()]).reshape(th.shape)

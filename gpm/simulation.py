@@ -241,7 +241,7 @@ def _execute(
     i0, i1, i2 = integ.ia
     res = plant.encoder_resolution
     nz = noise.tolist() if noise is not None else None
-    lim, k = plant.command_limit, plant.board.k  # tau = saturate(u) / k (gpm.devices, eq 24)
+    lim, to_torque = plant.command_limit, plant.board.to_torque  # tau = saturate(u) / k (eq 24)
     period = plant.period
     step = integ.advance
     tau = np.zeros(6)
@@ -268,7 +268,7 @@ def _execute(
         else:
             u0, u1, u2 = _command(u, t)
         Us += (u0, u1, u2)
-        tm = (saturate(u0, lim) / k, saturate(u1, lim) / k, saturate(u2, lim) / k)
+        tm = tuple(to_torque(np.array((saturate(u0, lim), saturate(u1, lim), saturate(u2, lim)))).tolist())
         Ts += tm
         if j == n:
             Fs += integ.friction_at(q, v, tm)

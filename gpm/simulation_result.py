@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from gpm.devices import saturate
+from gpm.errors import InputError
 from gpm.json_values import jsonable
 from gpm.plant import PlantParams
 
@@ -102,7 +103,7 @@ class SimulationResult:
 
         The reference is evaluated by :meth:`Trajectory.sample` (held after its end).
         """
-        p_ref, _, _ = reference.sample(self.t)
+        p_ref, _, _ = _reference(reference).sample(self.t)
         return p_ref - self.p
 
     def rmse(self, reference: Trajectory) -> float:
@@ -111,7 +112,8 @@ class SimulationResult:
         The common samples are the control instants within the reference's span
         [0, reference.duration] (its interpolation points when both share the 2 ms period).
         """
-        keep = self.t <= reference.duration + 1e-9 * max(1.0, reference.duration)
+        duration = _reference(reference).duration
+        keep = self.t <= duration + 1e-9 * max(1.0, duration)
         e = self.tracking_error(reference)[keep]
         return float(np.sqrt(np.mean(np.sum(e * e, axis=1))))
 
@@ -157,3 +159,14 @@ class SimulationResult:
             rows.append(("RMSE (eq 34)", f"{self.rmse(reference) * 1e3:.4f} mm"))
         width = max(len(name) for name, _ in rows)
         return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+
+
+def _reference(reference: object) -> Trajectory:
+    """``reference`` if it is a trajectory (with ``sample(t)`` and ``duration``), else InputError."""
+    if not (callable(getattr(reference, "sample", None)) and hasattr(reference, "duration")):
+        raise InputError(
+            f"reference must be a gpm.Trajectory (with sample(t)), got {type(reference).__name__}",
+            name="reference",
+            value=reference,
+        )
+    return reference  # type: ignore[return-value]

@@ -24,9 +24,9 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from gpm.errors import InputError
-from gpm.trajectories import PRESETS, circle, line, preset
+from gpm.trajectories import MAX_SAMPLES, PRESETS, circle, line, preset
 from gpm.trajectory import Trajectory
-from gpm.validation import as_array, positive
+from gpm.validation import as_array, at_most, positive
 
 SPEC_HELP = (
     f"a preset ({', '.join(sorted(PRESETS))}), line:x0,y0,x1,y1[,vmax,amax] [m, m/s, m/s^2], "
@@ -96,7 +96,7 @@ def from_csv(path: str | Path, period: float = 0.002) -> Trajectory:
     The points are interpolated by a cubic spline in time (``scipy.interpolate.CubicSpline``,
     clamped: at rest at both ends, so p, dp and ddp are continuous and dp, ddp are the spline's
     analytic derivatives, not differences), then sampled every ``period`` from the first time
-    (shifted to t = 0) to the last.
+    (shifted to t = 0) to the first sample at or after the last time (at rest there).
 
     Raises:
         InputError: missing file, no data rows, not three numeric columns, times not strictly
@@ -141,7 +141,8 @@ def from_csv(path: str | Path, period: float = 0.002) -> Trajectory:
         tt = np.clip(times, 0.0, duration)
         return spline(tt), spline(tt, 1), spline(tt, 2)
 
-    n = math.floor(duration / period + 1e-9)
+    n = math.ceil(duration / period - 1e-9)  # the last sample at or after the end, at rest there
+    at_most("trajectory samples", n + 1, MAX_SAMPLES, "samples")
     grid = np.arange(n + 1) * period
     return Trajectory(grid, *evaluate(grid), evaluate=evaluate)
 

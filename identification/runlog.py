@@ -85,6 +85,12 @@ class RunLog:
     def from_simulation(cls, result: Any) -> RunLog:
         """What the robot would log of a :func:`gpm.simulate` run: t, ``theta_a_measured`` and the
         commands the board output, ``result.applied_command`` (clipped to the plant's limit)."""
+        if not all(hasattr(result, k) for k in ("t", "theta_a_measured", "applied_command")):
+            raise InputError(
+                f"result must be a gpm.SimulationResult, got {type(result).__name__}",
+                name="result",
+                value=result,
+            )
         return cls(t=result.t, theta_a=result.theta_a_measured, command=result.applied_command)
 
     # ---------------------------------------------------------------- files
@@ -92,6 +98,12 @@ class RunLog:
         """Write the log to ``path``; the format follows the suffix, ``.csv`` or ``.npz``."""
         path = Path(path)
         suffix = path.suffix.lower()
+        if not path.parent.is_dir():
+            raise InputError(
+                f"run log file {str(path)!r}: its directory {str(path.parent)!r} does not exist",
+                name="path",
+                value=str(path),
+            )
         if suffix == ".csv":
             data = np.column_stack([self.t, self.theta_a, self.command])
             np.savetxt(path, data, delimiter=",", header=CSV_HEADER, comments="", fmt="%.17g")

@@ -141,6 +141,65 @@ def theta_at(p=P):
             gpm.ParameterError,
             r"encoder_noise must be a number \[rad\]",
         ),
+        (
+            lambda: gpm.PlantParams(dt=2e-12),
+            gpm.ParameterError,
+            r"dt=2e-12 s makes 1000000000 steps per control",
+        ),
+        (lambda: gpm.Board().to_torque("x"), gpm.InputError, r"command must be numeric, got 'x'"),
+        (lambda: gpm.Board().gains_to_si("x", 1), gpm.InputError, r"kp must be a number \[counts/rad\]"),
+        (lambda: gpm.PlantParams().motor_torque("x"), gpm.InputError, r"must be numeric"),
+        (lambda: gpm.PlantParams().quantize([math.nan, 0, 0]), gpm.InputError, r"contains NaN or inf"),
+        (lambda: gpm.TABLE2.command("x"), gpm.InputError, r"velocity must be numeric"),
+        (
+            lambda: gpm.TABLE2.command([0.0, 0.0, 0.0], band=-1.0),
+            gpm.InputError,
+            r"band .*=-1\.0 rad/s must be",
+        ),
+        (lambda: gpm.scaled_friction(gpm.TABLE2, fv="x"), gpm.ParameterError, r"factor fv must be a number"),
+        (lambda: gpm.scaled(gpm.GPM2002, mass="x"), gpm.ParameterError, r"factor mass must be a number"),
+        (
+            lambda: controllers.PAPER_GAINS.to_si("x"),
+            gpm.ParameterError,
+            r"board must be a gpm\.Board, got str",
+        ),
+        (lambda: gpm.check_workspace(ROBOT, [[5, 5]]), gpm.InputError, r"needs a trajectory with t \(N,\)"),
+        (
+            lambda: gpm.preset("line-0.2").joints(ROBOT, min_sine="x"),
+            gpm.InputError,
+            r"min_sine must be a number",
+        ),
+        (
+            lambda: ident.RunLog.from_simulation("x"),
+            gpm.InputError,
+            r"result must be a gpm\.SimulationResult",
+        ),
+        (lambda: RUN.rmse("x"), gpm.InputError, r"reference must be a gpm\.Trajectory"),
+        (
+            lambda: controllers.PD(gpm.preset("line-0.2"), ROBOT)(0.0, None),
+            gpm.InputError,
+            r"theta_a must be numeric",
+        ),
+        (
+            lambda: controllers.PD(gpm.preset("line-0.2"), ROBOT)(math.nan, theta_at()[:3]),
+            gpm.InputError,
+            r"t=nan s must be finite",
+        ),
+        (
+            lambda: controllers.AugmentedPD(gpm.preset("line-0.2"), ROBOT)(0.0, [0.0, 0.0]),
+            gpm.InputError,
+            r"theta_a must have shape \(3,\), got \(2,\)",
+        ),
+        (
+            lambda: controllers.make_distribution("qp", ROBOT, weights=[[1, 0, 0], [0, 1], [0, 0, 1]]),
+            gpm.InputError,
+            r"weights=.* must be 3 positive values",
+        ),
+        (
+            lambda: controllers.compare_distributions(ROBOT, gpm.preset("line-0.2"), "qp", simulate=False),
+            gpm.InputError,
+            r"strategies must be a sequence of names",
+        ),
     ],
 )
 def test_wrong_values_and_types_are_named(make, error, match):
@@ -156,6 +215,7 @@ def _run_log() -> ident.RunLog:
 
 
 LOG = _run_log()
+RUN = gpm.simulate(ROBOT, lambda t, y: (0.0, 0.0, 0.0), 0.01, p0=P)
 
 
 @pytest.mark.parametrize(
@@ -250,3 +310,22 @@ def test_no_silent_nan_from_the_simulator():
         gpm.InputError, match=r"controller returned non-finite commands \(nan, 0\.0, 0\.0\) at t=0\.012"
     ):
         gpm.simulate(ROBOT, nan_controller, 0.05, p0=P)
+
+
+def test_csv_trajectory_keeps_its_end_and_its_size_is_bounded(tmp_path):
+    """t = 0 and 0.005 s: the grid reaches the end (0.006 s, at rest at the last point), it is not
+    cut at 0.004 s while still moving; a file spanning 1e9 s is refused by name."""
+    path = tmp_path / "short.csv"
+    path.write_text("t,x,y\n0,0.2,0.25\n0.005,0.201,0.25\n")
+    traj = gpm.from_csv(path)
+    assert traj.duration == pytest.approx(0.006)
+    np.testing.assert_allclose(traj.p[-1], (0.201, 0.25), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(traj.dp[-1], 0.0, atol=1e-12)
+    path.write_text("t,x,y\n0,0.2,0.25\n1e9,0.201,0.25\n")
+    with pytest.raises(gpm.InputError, match=r"trajectory samples=\d+ samples is above the largest accepted"):
+        gpm.from_csv(path)
+
+
+def test_log_saved_into_a_missing_directory(tmp_path):
+    with pytest.raises(gpm.InputError, match=r"its directory .* does not exist"):
+        LOG.save(tmp_path / "none" / "run.csv")
