@@ -4,11 +4,11 @@ A case is a trajectory, a strategy and its bounds (limits that bind, a failed mo
 limit), chosen so that every status occurs: optimal, infeasible, relaxed, singular, partial. Its
 closed loop is simulated once (true plant, nominal controller) to record what the encoders read;
 then the controller is reset and replayed on those readings, each call timed on its own
-(``time.perf_counter_ns``), for a few passes after a warm-up pass. A sample's cost is the least of
-its passes (what the computation costs; a shared machine's preemptions and the garbage
-collector's pauses land on one pass, not on all), and p50, p99 and max are taken over the
-samples; the largest single call of any pass is reported beside them. The budget (issue 10): p50
-at most 25 us, p99 at most 100 us (5 % of the 2 ms period), max at most 1 ms.
+(``time.perf_counter_ns``), for a few passes after a warm-up pass. p50 and p99 are taken over all
+the calls of all passes; the max is the worst sample, each sample's cost being the least of its
+passes (what the computation costs there: a shared machine's preemptions land on one pass, not on
+all), and the largest single call of any pass is reported beside it. The budget (issue 10): p50 at
+most 25 us, p99 at most 100 us (5 % of the 2 ms period), max at most 1 ms.
 """
 
 from __future__ import annotations
@@ -70,7 +70,8 @@ class StepTimes(NamedTuple):
 
     Attributes:
         name: The case.
-        p50_us, p99_us, max_us: Median, 99th percentile and largest per-sample cost [us].
+        p50_us, p99_us: Median and 99th percentile of every call [us].
+        max_us: The worst sample's cost, the least of its passes [us].
         raw_max_us: The largest single call of any pass [us] (machine noise included).
         calls: Samples timed (per pass).
         statuses: The distribution's statuses over the closed-loop run.
@@ -124,14 +125,14 @@ def time_case(case: StepCase, passes: int = 3, clock: Callable[[], int] = time.p
             ctl(t, y)
             row[k] = clock() - t0
     gc.unfreeze()
-    us = times.min(axis=0) / 1e3
+    calls, worst = times.ravel() / 1e3, times.min(axis=0) / 1e3
     return StepTimes(
         case.name,
-        float(np.median(us)),
-        float(np.percentile(us, 99)),
-        float(us.max()),
+        float(np.median(calls)),
+        float(np.percentile(calls, 99)),
+        float(worst.max()),
         float(times.max() / 1e3),
-        len(us),
+        len(worst),
         statuses,
     )
 

@@ -13,7 +13,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from gpm.app.bench import control_step
+from gpm.app.bench import control_step, plant_speed
 
 STEP_LIMIT_US = 50.0
 """Target: median ``apd-qp`` control step [us] (40x margin on the paper's 2 ms period)."""
@@ -26,6 +26,9 @@ REALTIME_LIMIT = 50.0
 
 IDENTIFY_LIMIT_S = 1.0
 """Target: identification from 10 s of 2 ms data [s] (each method)."""
+
+MUJOCO_REALTIME = 56.0
+"""Target (issue 13): MuJoCo's fastest set-up at the same 0.5 ms step on this machine [x real time]."""
 
 LINEAR_EXPONENT = 1.2
 """Growth exponent log(t_long / t_short) / log(n_long / n_short) still counted as linear."""
@@ -60,6 +63,7 @@ class BenchReport:
         quick: Whether the run used few repetitions and short runs.
         control_steps: p50 / p99 / max of the control step per strategy and status
             (:mod:`gpm.app.bench.control_step`).
+        plant_speeds: Real-time factors per friction law (:mod:`gpm.app.bench.plant_speed`).
         machine: Processor, core count, memory, versions; date: UTC time of the run.
     """
 
@@ -88,6 +92,7 @@ class BenchReport:
     machine: str
     date: str
     control_steps: tuple[control_step.StepTimes, ...] = ()
+    plant_speeds: tuple[plant_speed.PlantSpeed, ...] = ()
 
     @property
     def identify_10s_s(self) -> float:
@@ -115,6 +120,9 @@ class BenchReport:
             "identify_paper_linear": self.growth_exponent(self.identify_paper_s) <= LINEAR_EXPONENT,
             "identify_full_linear": self.growth_exponent(self.identify_full_s) <= LINEAR_EXPONENT,
             "control_step_budget": control_step.budget_met(list(self.control_steps)),
+            "exact_friction_at_least_56x": bool(
+                self.plant_speeds and self.plant_speeds[0].closed_loop >= MUJOCO_REALTIME
+            ),
         }
 
     def as_dict(self) -> dict[str, Any]:
@@ -122,9 +130,10 @@ class BenchReport:
         out: dict[str, Any] = {
             k: (list(v) if isinstance(v, tuple) else v)
             for k, v in asdict(self).items()
-            if k != "control_steps"
+            if k not in ("control_steps", "plant_speeds")
         }
         out["control_steps"] = [r._asdict() for r in self.control_steps]
+        out["plant_speeds"] = [r._asdict() for r in self.plant_speeds]
         out["identify_10s_s"] = self.identify_10s_s
         out["control_step_ratio"] = self.control_step_us / self.baseline_step_us
         out["identify_paper_exponent"] = self.growth_exponent(self.identify_paper_s)
@@ -189,6 +198,12 @@ class BenchReport:
             ratio = "" if base is None else f"{value / base:.2f}"
             b = "" if base is None else f"{base:.4g}"
             lines.append(f"{name:<40}{value:>12.4g}{b:>12}{ratio:>8}  {target:<11}{yes[ok]}")
+        if self.plant_speeds:
+            lines += ["", plant_speed.table(self.plant_speeds, self.simulation)]
+            lines.append(
+                f"target (issue 13): the default law's closed loop >= {MUJOCO_REALTIME:g}x (MuJoCo's fastest "
+                f"set-up here): {'yes' if met['exact_friction_at_least_56x'] else 'NO'}"
+            )
         if self.control_steps:
             lines += ["", control_step.table(list(self.control_steps))]
         lines.append(f"{'quick run; ' if self.quick else ''}{self.machine}; {self.date}")

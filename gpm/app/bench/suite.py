@@ -15,7 +15,8 @@
    100 s of 2 ms data: the simulated run's log, repeated end to end (each run starts and ends at
    rest on the same point, so the repeated log is continuous up to the final tracking error);
 6. the peak memory of those identifications (``tracemalloc``, a separate untimed pass);
-7. the control step's p50 / p99 / max per strategy and status (:mod:`gpm.app.bench.control_step`).
+7. the control step's p50 / p99 / max per strategy and status (:mod:`gpm.app.bench.control_step`);
+8. the closed-loop and plant-alone real-time factors per friction law (:mod:`gpm.app.bench.plant_speed`).
 
 Timing: ``time.perf_counter_ns`` around batches of consecutive calls (per-call time = batch time /
 batch size), garbage collector off, the first pass (warm-up) discarded; the figure is the median
@@ -43,7 +44,7 @@ import proxsuite
 
 import gpm
 from controllers import AugmentedPD, QPDistribution, make_distribution
-from gpm.app.bench import control_step
+from gpm.app.bench import control_step, plant_speed
 from gpm.app.bench.baseline import BaselineAPD, ClosedFormModel
 from gpm.app.bench.report import BenchReport
 from identification import RunLog, from_log, identify_full, identify_paper
@@ -292,6 +293,8 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
     durations = (2.0, 10.0) if quick else (10.0, 100.0)
     say(f"identification from {durations[0]:g} s and {durations[1]:g} s of 2 ms data, both methods")
     ident = _identification(robot, result, durations, 1 if quick else 3)
+    say("plant speed per friction law")
+    speeds = plant_speed.plant_speeds(sim_name, repeats=1 if quick else 5)
     say("control step per strategy and status: p50 / p99 / max")
     cases = control_step.CASES[:3] if quick else control_step.CASES + control_step.SOLVER_CASES
     steps_table = tuple(control_step.time_cases(cases, passes=1 if quick else 3))
@@ -321,4 +324,5 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
         machine=machine(),
         date=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         control_steps=steps_table,
+        plant_speeds=speeds,
     )
