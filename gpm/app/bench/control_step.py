@@ -147,7 +147,10 @@ def table(rows: list[StepTimes]) -> str:
     head = (
         f"{'control step, per call':<44}{'p50 us':>8}{'p99 us':>8}{'max us':>8}{'raw max':>9}  met  statuses"
     )
-    lines = [head]
+    lines = [
+        head,
+        "(p50, p99: every call; max: the worst sample, the least of its passes; raw max: the largest call)",
+    ]
     for r in rows:
         st = ", ".join(f"{k} {v}" for k, v in sorted(r.statuses.items()))
         met = "yes" if r.met() else "NO"
