@@ -20,7 +20,7 @@ class NominalModel:
 
     The link masses, inertias (about the centres of mass) and COM distances of every link of the
     true robot are multiplied by ``mass``, ``inertia`` and ``com`` (``gpm.params.scaled``), and the
-    true friction's fv, fs and d (eq 23) by ``friction`` (``gpm.board.scaled_friction``).
+    true friction's fv, fs and d (eq 23) by ``friction`` (``gpm.scaled_friction``).
 
     Attributes:
         mass: Factor on every link mass [-].

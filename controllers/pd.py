@@ -3,7 +3,7 @@
 It follows the simulator's controller protocol: called every control period at t = k period
 with the measured (quantized) active angles theta_a (3,) [rad], they return the motor commands
 (3,) [counts] held over the period. Gains, commands and friction are in board units, as in the
-paper; the conversion to SI goes through :class:`gpm.board.Board` only.
+paper; the conversion to SI goes through :class:`gpm.Board` only.
 
 Derivative of the error. The board differentiates encoder angles per sample (rad/2ms, paper
 section 5.3). The default ``derivative="difference"`` takes de_k = e_k - e_{k-1} [rad/period]:

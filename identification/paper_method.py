@@ -187,7 +187,7 @@ class PaperResult:
         return Board(k=self.k, period=period)
 
     def friction(self) -> Friction:
-        """The identified friction as a :class:`gpm.board.Friction` (raises if fv or fs < 0)."""
+        """The identified friction as a :class:`gpm.Friction` (raises if fv or fs < 0)."""
         return Friction(fv=tuple(self.fv), fs=tuple(self.fs), d=tuple(self.d))
 
     def predict(self, robot: Robot, samples: Samples) -> Prediction:

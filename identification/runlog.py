@@ -1,7 +1,7 @@
 """A record of one run as the real robot logs it: time, measured active angles, motor commands.
 
 Only the three active angles are measured (absolute encoders, SPEC.md section 2) and the commands
-are in the board's units (counts, :mod:`gpm.board`). Files:
+are in the board's units (counts, :mod:`gpm.units`). Files:
 
 - CSV: one header line ``t [s],theta_a1 [rad],theta_a2 [rad],theta_a3 [rad],u1 [counts],u2 [counts],
   u3 [counts]`` then one row per sample, comma separated;

@@ -2,7 +2,7 @@
 
 :class:`IdentificationReport` is what :func:`identification.simulated_run.identify` returns; its
 :meth:`~IdentificationReport.as_dict` is the JSON of ``gpm identify``. Board units as in Table 2
-(velocity in rad/s, :mod:`gpm.board`). Standard deviations are Newey-West's (correlated residuals,
+(velocity in rad/s, :mod:`gpm.units`). Standard deviations are Newey-West's (correlated residuals,
 :mod:`identification.hac`); ``z`` entries are (estimate - truth) / std, which also show systematic
 errors (biases the deviations do not cover).
 """

@@ -9,7 +9,7 @@ caller (identification never imports :mod:`controllers`), keeps what the real ro
 - the paper's ten parameters of eq 26 (:func:`identification.paper_method.identify_paper`), and
 - the base inertial parameters with friction (:func:`identification.full_method.identify_full`),
 
-against the truth the plant used. Board units as in Table 2 (velocity in rad/s, :mod:`gpm.board`).
+against the truth the plant used. Board units as in Table 2 (velocity in rad/s, :mod:`gpm.units`).
 
 Data preparation of the log as for a measured one (:func:`identification.samples.from_log`):
 zero-phase 4th-order Butterworth at :data:`CUTOFF` Hz, central differences, commands delayed half a

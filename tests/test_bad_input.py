@@ -283,7 +283,12 @@ def test_log_with_a_corrupt_command_or_no_commands(tmp_path):
 def test_cli_refuses_a_bad_out_before_any_work(tmp_path, capsys):
     file = tmp_path / "taken"
     file.write_text("x")
-    for argv in (["reproduce", "--out", str(file)], ["track", "line-0.2", "--out", str(file / "sub")]):
+    for argv in (
+        ["reproduce", "--out", str(file)],
+        ["track", "line-0.2", "--out", str(file / "sub")],
+        ["animate", "line-0.2", "--out", str(tmp_path / "none" / "run.gif")],
+        ["animate", "line-0.2", "--out", str(tmp_path / "run.png")],
+    ):
         assert main([*argv, "--json"]) == 2
         out, err = capsys.readouterr()
         assert json.loads(out)["error"].startswith("--out ") and "gpm: error: --out" in err

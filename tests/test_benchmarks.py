@@ -1,6 +1,6 @@
 """Smoke test of the benchmarks: the closed-form baseline agrees with gpm, and the suite runs.
 
-The baseline (:mod:`benchmarks.baseline`, eqs 1-4 and 9-33 by hand in numpy) and gpm (Pinocchio's
+The baseline (:mod:`gpm.app.bench.baseline`, eqs 1-4 and 9-33 by hand in numpy) and gpm (Pinocchio's
 CRBA, Coriolis matrix, constraint Jacobian and constraintDynamics; controllers.AugmentedPD) are
 independent implementations of the same equations: agreement to 1e-10 is a real check of both.
 No timing is asserted (speed is reported by ``gpm bench``, not tested).

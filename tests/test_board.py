@@ -1,4 +1,4 @@
-"""The board-unit boundary (gpm/board.py) and the PD gains' conversions, on hand-computed numbers.
+"""The board-unit boundary (gpm/units.py, gpm/friction.py) and the PD gains' conversions, by hand.
 
 Table 2: k = 1481.6 counts per N m; the control period is 2 ms, so 1 rad per sample = 500 rad/s.
 The paper's gains (section 5): Kp = 800000 counts/rad -> 800000 / 1481.6 = 539.957 N m/rad;

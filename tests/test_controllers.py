@@ -1,4 +1,4 @@
-"""Controllers (controllers.pd) and the experiments (controllers.experiments) against independent truth.
+"""Controllers (controllers.pd) and the experiments (gpm.app.experiments) against independent truth.
 
 Truth: eqs 29-33 written out here with the paper's numbers (Kp = 800000, Kd = 5000000, k =
 1481.6, Table 2), the closed form of tests/closed_form.py (IK eqs 1-4, M and C eqs 12-13, G),

@@ -257,7 +257,8 @@ def test_friction_matches_the_closed_form(robot: gpm.Robot, case: str) -> None:
     """Table 2 friction (zero drift included) against eq 23 written from the table's rows, or the
     optional elbow damping, over 0.5 s at dt 0.25 ms: the RK4 plant agrees with the scipy
     integration with tau - f within 1e-6 rad (measured 2e-12 rad) while friction changes the motion
-    by 1e-2 to 0.3 rad; the fast Euler path is within 5 % of that change (measured 1e-2 %, 1 %)."""
+    by 1e-2 to 0.3 rad; the default drift-kick-drift plant is within 5 % of that change (measured
+    1e-2 %, 1 %)."""
     theta0, free = reference_zoh()
     ideal = {"command_limit": math.inf, "encoder_counts": None, "dt": 0.25e-3}
     if case == "table2":  # the regularized law (eq23 above); the exact law: tests/test_stick_slip*.py

@@ -7,7 +7,7 @@ import time
 from typing import Any
 
 from gpm.app.animation import Replay
-from gpm.app.cli_common import add_parser, emit, model_options, nominal_model
+from gpm.app.cli_common import add_parser, emit, model_options, nominal_model, output_file
 from gpm.app.compare_command import ctc_gains, ctc_options
 from gpm.app.experiments import track
 from gpm.trajectory_specs import SPEC_HELP
@@ -15,6 +15,7 @@ from gpm.trajectory_specs import SPEC_HELP
 
 def cmd_animate(args: argparse.Namespace) -> int:
     """Simulate the trajectory under the controller (as ``gpm track``) and write its replay."""
+    out = output_file(args.out, (".gif", ".mp4"))
     run = track(
         args.trajectory,
         args.controller,
@@ -25,7 +26,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     title = f"{run.controller} on {run.preset}: RMSE {run.rmse_mm:.4f} mm"
     replay = Replay(run.result, run.reference, speed=args.speed, fps=args.fps, title=title)
-    path = replay.save(args.out)
+    path = replay.save(out)
     wall = time.perf_counter() - t0
     frames = len(replay)
     obj = {

@@ -56,6 +56,36 @@ def output_dir(path: str | None) -> Path | None:
     return out
 
 
+def output_file(path: str, suffixes: tuple[str, ...]) -> Path:
+    """``--out FILE`` checked before any work: one of ``suffixes``, not a directory, in a directory
+    that exists and can be written.
+
+    Raises:
+        gpm.InputError: another suffix, a directory, a missing or unwritable directory.
+    """
+    out = Path(path)
+    if out.suffix.lower() not in suffixes:
+        raise gpm.InputError(
+            f"--out {str(out)!r} must end in {' or '.join(suffixes)}",
+            name="--out",
+            value=path,
+            expected=suffixes,
+        )
+    if out.is_dir():
+        raise gpm.InputError(f"--out {str(out)!r} is a directory, not a file", name="--out", value=path)
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise gpm.InputError(f"--out {str(out)!r}: its directory does not exist", name="--out", value=path)
+    try:
+        with tempfile.TemporaryFile(dir=parent):
+            pass
+    except OSError as exc:
+        raise gpm.InputError(
+            f"--out {str(out)!r} cannot be written: {exc.strerror or exc}", name="--out", value=path
+        ) from exc
+    return out
+
+
 def nominal_model(args: argparse.Namespace) -> controllers.NominalModel:
     """The controllers' model of ``--perfect-model`` / ``--nominal-*`` (default NOMINAL)."""
     if args.perfect_model:

@@ -9,7 +9,7 @@ and small arrays; nothing is shared with :mod:`gpm.kinematics`, :class:`gpm.Robo
 :mod:`controllers` package (only the parameter records and the board's numbers are read).
 
 Angles are the paper's absolute angles theta = [ta1, ta2, ta3, tb1, tb2, tb3] [rad]. Motor
-commands, gains and friction are in board units (``gpm.board``: u = k tau, Table 2 with the
+commands, gains and friction are in board units (``gpm.units``: u = k tau, Table 2 with the
 velocity in rad/s, Kd per rad/period).
 """
 
