@@ -45,12 +45,25 @@ class JointReference:
             t = np.asarray(trajectory.t, dtype=float)
             p, dp, ddp = (np.asarray(getattr(trajectory, k), dtype=float) for k in ("p", "dp", "ddp"))
         except AttributeError as exc:
-            raise InputError(f"trajectory must have t, p, dp, ddp; got {type(trajectory).__name__}") from exc
+            raise InputError(
+                f"trajectory must have t, p, dp, ddp; got {type(trajectory).__name__}",
+                name="trajectory",
+                value=trajectory,
+            ) from exc
         if t.ndim != 1 or t.size < 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-            raise InputError(f"trajectory.t must be finite and strictly increasing (N,), got shape {t.shape}")
+            raise InputError(
+                f"trajectory.t must be finite and strictly increasing (N,), got shape {t.shape}",
+                name="trajectory.t",
+                value=t,
+            )
         for name, x in (("p", p), ("dp", dp), ("ddp", ddp)):
             if x.shape != (t.size, 2):
-                raise InputError(f"trajectory.{name} must have shape ({t.size}, 2), got {x.shape}")
+                raise InputError(
+                    f"trajectory.{name} must have shape ({t.size}, 2), got {x.shape}",
+                    name=f"trajectory.{name}",
+                    value=x.shape,
+                    expected=(t.size, 2),
+                )
         period = positive("period", period, "s")
         offset = in_range("offset", offset, 0.0, period, "s", closed=(True, True))
         self.t0 = float(t[0])

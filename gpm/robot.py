@@ -195,7 +195,11 @@ class Robot:
         vel, _ = as_points(dp, 2, "dp")
         acc, _ = as_points(ddp, 2, "ddp")
         if not (pts.shape == vel.shape == acc.shape):
-            raise InputError(f"p, dp, ddp must have equal shapes, got {pts.shape}, {vel.shape}, {acc.shape}")
+            raise InputError(
+                f"p, dp, ddp must have equal shapes, got {pts.shape}, {vel.shape}, {acc.shape}",
+                name="p, dp, ddp",
+                value=(pts.shape, vel.shape, acc.shape),
+            )
         return kin.joint_trajectory(self.params, pts, vel, acc, self.modes, self.singular_tol)
 
     def singularity(self, theta: npt.ArrayLike) -> Singularity:

@@ -83,7 +83,11 @@ def line(
     period, dwell = positive("period", period, "s"), positive("dwell", dwell, "s", allow_zero=True)
     length = float(np.hypot(*(b - a)))
     if length < 1e-12:
-        raise InputError(f"line start={tuple(a)} and end={tuple(b)} m coincide: no direction to move")
+        raise InputError(
+            f"line start={tuple(a)} and end={tuple(b)} m coincide: no direction to move",
+            name="end",
+            value=tuple(b),
+        )
     _, ta, tc = t_curve_phases(length, vmax, amax)
     t, te = _grid(2 * ta + tc, period, dwell)
     return _generated(t, partial(_line_state, a.copy(), (b - a) / length, length, vmax, amax), te)
@@ -132,12 +136,17 @@ def circle(
         )
     R = float(np.hypot(*(a - c)))
     if R < 1e-9:
-        raise InputError(f"circle start={tuple(a)} m is its centre: the radius must be > 0")
+        raise InputError(
+            f"circle start={tuple(a)} m is its centre: the radius must be > 0", name="start", value=tuple(a)
+        )
     total = laps * 2 * math.pi * R
     if total < speed * ramp:
         raise InputError(
             f"laps={laps} (arc {total:.6g} m) is shorter than the two speed ramps cover "
-            f"(speed * ramp = {speed * ramp:.6g} m): lower ramp={ramp} s or raise laps"
+            f"(speed * ramp = {speed * ramp:.6g} m): lower ramp={ramp} s or raise laps",
+            name="laps",
+            value=laps,
+            expected=f">= {speed * ramp / (2 * math.pi * R):.6g} turns",
         )
     t, te = _grid(total / speed + ramp, period)
     return _generated(t, partial(_circle_state, a.copy(), c.copy(), speed, total, ramp, direction), te)

@@ -79,7 +79,11 @@ class Trajectory:
                 expected="t_k = k h",
             )
         if self.evaluate is not None and not callable(self.evaluate):
-            raise InputError(f"trajectory evaluate must be callable or None, got {self.evaluate!r}")
+            raise InputError(
+                f"trajectory evaluate must be callable or None, got {self.evaluate!r}",
+                name="evaluate",
+                value=self.evaluate,
+            )
 
     def __len__(self) -> int:
         return int(self.t.shape[0])

@@ -120,7 +120,7 @@ def condition_number(
     elif method == "full":
         W, _ = full_regressor(robot, s, inertial.base_parameters(robot) if base is None else base)
     else:
-        raise InputError(f"method={method!r} must be 'paper' or 'full'")
+        raise InputError(f"method={method!r} must be 'paper' or 'full'", name="method", value=method)
     return scaled_condition(W)
 
 
@@ -176,9 +176,11 @@ def optimize_excitation(
     """
     limits = ExcitationLimits() if limits is None else limits
     if int(harmonics) != harmonics or harmonics < 2:
-        raise InputError(f"harmonics={harmonics!r} must be an integer >= 2")
+        raise InputError(
+            f"harmonics={harmonics!r} must be an integer >= 2", name="harmonics", value=harmonics
+        )
     if method not in ("paper", "full"):
-        raise InputError(f"method={method!r} must be 'paper' or 'full'")
+        raise InputError(f"method={method!r} must be 'paper' or 'full'", name="method", value=method)
     start = time.perf_counter()
     base = inertial.base_parameters(robot) if method == "full" else None
     c0 = np.mean(np.asarray(robot.params.base), axis=0) if centre is None else np.asarray(centre, dtype=float)

@@ -40,11 +40,17 @@ class FourierPath:
         c = np.asarray(self.centre, dtype=float)
         a, b = np.atleast_2d(np.asarray(self.a, dtype=float)), np.atleast_2d(np.asarray(self.b, dtype=float))
         if c.shape != (2,) or a.shape != b.shape or a.ndim != 2 or a.shape[1] != 2:
-            raise InputError(f"centre (2,) and a, b (K, 2) expected, got {c.shape}, {a.shape}, {b.shape}")
+            raise InputError(
+                f"centre (2,) and a, b (K, 2) expected, got {c.shape}, {a.shape}, {b.shape}",
+                name="a, b",
+                value=(c.shape, a.shape, b.shape),
+            )
         if not (np.all(np.isfinite(c)) and np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-            raise InputError("Fourier coefficients must be finite")
+            raise InputError("Fourier coefficients must be finite", name="a, b")
         if not (np.isfinite(self.period) and self.period > 0):
-            raise InputError(f"period={self.period!r} s must be finite and > 0")
+            raise InputError(
+                f"period={self.period!r} s must be finite and > 0", name="period", value=self.period
+            )
         object.__setattr__(self, "centre", c)
         object.__setattr__(self, "a", a)
         object.__setattr__(self, "b", b)
@@ -81,7 +87,9 @@ class FourierPath:
         """The path sampled every ``period`` [s] on [0, duration] [s], as a gpm Trajectory."""
         if not (np.isfinite(duration) and duration > 0 and np.isfinite(period) and 0 < period <= duration):
             raise InputError(
-                f"duration={duration!r} s and period={period!r} s must be finite with 0 < period <= duration"
+                f"duration={duration!r} s and period={period!r} s must be finite with 0 < period <= duration",
+                name="duration, period",
+                value=(duration, period),
             )
         t = np.arange(round(duration / period) + 1) * period
         return Trajectory(t, *self.sample(t))

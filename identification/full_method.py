@@ -221,9 +221,17 @@ def identify_full(
         InputError: bad weights, threshold, covariance or passive_friction.
     """
     if not isinstance(samples, Samples):
-        raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
+        raise InputError(
+            f"samples must be identification.Samples, got {type(samples).__name__}",
+            name="samples",
+            value=samples,
+        )
     if not isinstance(passive_friction, bool):
-        raise InputError(f"passive_friction={passive_friction!r} must be True or False")
+        raise InputError(
+            f"passive_friction={passive_friction!r} must be True or False",
+            name="passive_friction",
+            value=passive_friction,
+        )
     base = inertial.base_parameters(robot) if base is None else base
     threshold = velocity_threshold_for(samples, velocity_threshold)
     args = (threshold, parallel_cutoff, weights, cond_limit, cond_warn, covariance)

@@ -122,13 +122,15 @@ def solve(
         raise IdentificationError(f"internal: sample_index {np.shape(sample_index)} for {m} rows")
     if m <= n:
         raise IdentificationError(
-            f"{m} equations for {n} unknowns ({', '.join(names)}): need more than {n}; use more samples"
+            f"{m} equations for {n} unknowns ({', '.join(names)}): need more than {n}; use more samples",
+            parameters=tuple(names),
         )
     m_eff = float(m if equations is None else equations)
     if not (n < m_eff <= m):
         raise IdentificationError(
             f"{m_eff:g} independent equations (of {m} rows) for {n} unknowns: need more than {n} and "
-            f"at most {m}; use more samples"
+            f"at most {m}; use more samples",
+            parameters=tuple(names),
         )
     norms = np.linalg.norm(W, axis=0)
     dead = norms <= 1e-12 * max(float(norms.max()), 1e-300)
@@ -139,7 +141,8 @@ def solve(
             for k in np.flatnonzero(dead)
         ]
         raise IdentificationError(
-            "not identifiable from these data, their regressor columns are zero: " + "; ".join(why)
+            "not identifiable from these data, their regressor columns are zero: " + "; ".join(why),
+            parameters=tuple(names[k] for k in np.flatnonzero(dead)),
         )
     Ws = W / norms
     U, s, Vt = np.linalg.svd(Ws, full_matrices=False)
@@ -149,7 +152,9 @@ def solve(
         raise IdentificationError(
             f"the regressor is rank-deficient or ill-conditioned (condition number {cond:.3g} > "
             f"{cond_limit:.3g}, columns scaled to unit norm): these combinations of parameters "
-            f"have (almost) no effect on the data and are not identifiable: " + " | ".join(weak)
+            f"have (almost) no effect on the data and are not identifiable: " + " | ".join(weak),
+            parameters=tuple(weak),
+            condition=cond,
         )
     if cond > cond_warn:
         warnings.warn(

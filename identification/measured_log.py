@@ -87,7 +87,7 @@ def identify_log(
     """
     robot = Robot() if robot is None else robot
     if not isinstance(robot, Robot):
-        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}")
+        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot)
     samples = from_log(log, robot, cutoff=cutoff, command_limit=command_limit)
     return LogReport(
         source=str(source),

@@ -55,7 +55,10 @@ def left_factor(robot: Robot, theta: np.ndarray, rows: str) -> np.ndarray:
     if rows == "paper":
         return projection.projectors(robot, theta)
     raise InputError(
-        f"rows={rows!r} must be 'motor' (2 orthonormal rows) or 'paper' (the 6 rows of P, eq 22)"
+        f"rows={rows!r} must be 'motor' (2 orthonormal rows) or 'paper' (the 6 rows of P, eq 22)",
+        name="rows",
+        value=rows,
+        expected=("motor", "paper"),
     )
 
 
@@ -257,7 +260,11 @@ def identify_paper(
         SingularityError: a sample at a singular pose.
     """
     if not isinstance(samples, Samples):
-        raise InputError(f"samples must be identification.Samples, got {type(samples).__name__}")
+        raise InputError(
+            f"samples must be identification.Samples, got {type(samples).__name__}",
+            name="samples",
+            value=samples,
+        )
     W, t = paper_equations(robot, samples, rows)
     threshold = velocity_threshold_for(samples, velocity_threshold)
     fit, _, mask = stacking.fit(

@@ -51,7 +51,12 @@ class Prediction(NamedTuple):
         """B_a u (N, 2) [counts] of commands u (N, 3) [counts] at the same samples."""
         u = np.asarray(command, dtype=float)
         if u.shape != (self.t.shape[0], 3):
-            raise InputError(f"command must have shape ({self.t.shape[0]}, 3), got {u.shape}")
+            raise InputError(
+                f"command must have shape ({self.t.shape[0]}, 3), got {u.shape}",
+                name="command",
+                value=u.shape,
+                expected=(self.t.shape[0], 3),
+            )
         return np.einsum("nij,nj->ni", self.basis, u)
 
     def residual(self, command: npt.ArrayLike) -> np.ndarray:

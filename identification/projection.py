@@ -60,7 +60,9 @@ def motion_basis(robot: Robot, theta: np.ndarray) -> np.ndarray:
     if np.any(ev[:, 0] <= 1e-12 * ev[:, 1]):
         n = int(np.argmin(ev[:, 0] / ev[:, 1]))
         raise SingularityError(
-            f"G_a has rank < 2 at sample {n} (all distal links parallel), theta={theta[n].round(9)}"
+            f"G_a has rank < 2 at sample {n} (all distal links parallel), theta={theta[n].round(9)}",
+            chains=(1, 2, 3),
+            theta=theta[n],
         )
     L = np.linalg.cholesky(gram)
     return np.linalg.solve(L, np.swapaxes(G, 1, 2))

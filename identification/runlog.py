@@ -61,14 +61,21 @@ class RunLog:
         if not (t.shape[0] == theta_a.shape[0] == command.shape[0]):
             raise IdentificationError(
                 f"t, theta_a and command must have the same number of samples, got "
-                f"{t.shape[0]}, {theta_a.shape[0]} and {command.shape[0]}"
+                f"{t.shape[0]}, {theta_a.shape[0]} and {command.shape[0]}",
+                parameters=("t", "theta_a", "command"),
             )
         if t.shape[0] < MIN_LOG_SAMPLES:
-            raise IdentificationError(f"a run log needs at least {MIN_LOG_SAMPLES} samples, got {t.shape[0]}")
+            raise IdentificationError(
+                f"a run log needs at least {MIN_LOG_SAMPLES} samples, got {t.shape[0]}", parameters=()
+            )
         dt = np.diff(t)
         if np.any(dt <= 0):
             n = int(np.argmax(dt <= 0))
-            raise InputError(f"t must be strictly increasing: t[{n}]={t[n]!r} s, t[{n + 1}]={t[n + 1]!r} s")
+            raise InputError(
+                f"t must be strictly increasing: t[{n}]={t[n]!r} s, t[{n + 1}]={t[n + 1]!r} s",
+                name="t",
+                value=t[n : n + 2],
+            )
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "theta_a", theta_a)
         object.__setattr__(self, "command", command)
@@ -110,7 +117,11 @@ class RunLog:
         elif suffix == ".npz":
             np.savez(path, t=self.t, theta_a=self.theta_a, command=self.command)
         else:
-            raise InputError(f"run log file {str(path)!r} must end in .csv or .npz, got {suffix!r}")
+            raise InputError(
+                f"run log file {str(path)!r} must end in .csv or .npz, got {suffix!r}",
+                name="path",
+                value=str(path),
+            )
         return path
 
     @classmethod

@@ -70,7 +70,9 @@ class Samples:
         arrays = {name: as_series(getattr(self, name), name, w) for name, w in fields.items()}
         lengths = {"t": t.shape[0], **{name: a.shape[0] for name, a in arrays.items()}}
         if len(set(lengths.values())) != 1:
-            raise IdentificationError(f"all arrays must have the same number of samples, got {lengths}")
+            raise IdentificationError(
+                f"all arrays must have the same number of samples, got {lengths}", parameters=tuple(lengths)
+            )
         object.__setattr__(self, "t", t)
         for name, a in arrays.items():
             object.__setattr__(self, name, a)
@@ -166,14 +168,18 @@ def from_log(
         IdentificationError: too few samples for the filter and the trim; every sample saturated.
     """
     if not isinstance(log, RunLog):
-        raise InputError(f"log must be an identification.RunLog, got {type(log).__name__}")
+        raise InputError(
+            f"log must be an identification.RunLog, got {type(log).__name__}", name="log", value=log
+        )
     period = log.period
     dt = np.diff(log.t)
     if np.max(np.abs(dt - period)) > 1e-3 * period:
         n = int(np.argmax(np.abs(dt - period)))
         raise InputError(
             f"sampling must be uniform for the filter: t[{n + 1}] - t[{n}]={dt[n]!r} s differs from "
-            f"the median period {period!r} s by more than 0.1 %"
+            f"the median period {period!r} s by more than 0.1 %",
+            name="t",
+            value=dt[n],
         )
     nyquist = 0.5 / period
     cutoff = number("cutoff", cutoff, "Hz")
@@ -203,7 +209,8 @@ def from_log(
     if n <= max(padlen, 2 * n_trim + 2):
         raise IdentificationError(
             f"the log has {n} samples: too few for a filter of order {order} (needs more than "
-            f"{padlen}) with {n_trim} samples trimmed at each end"
+            f"{padlen}) with {n_trim} samples trimmed at each end",
+            parameters=(),
         )
 
     fk = robot.forward_kinematics(np.unwrap(log.theta_a, axis=0))
@@ -213,7 +220,10 @@ def from_log(
         raise InputError(
             f"measured active angles do not close the loop: the redundant chain misses by "
             f"{residual[m]:.3g} m > max_loop_residual={max_loop_residual:.3g} m at sample {m} "
-            f"(t={log.t[m]:.6g} s); check encoder offsets and geometry"
+            f"(t={log.t[m]:.6g} s); check encoder offsets and geometry",
+            name="theta_a",
+            value=float(residual[m]),
+            expected=f"<= {max_loop_residual:g} m",
         )
     theta_f = signal.sosfiltfilt(sos, theta, axis=0)
     dtheta = np.gradient(theta_f, period, axis=0, edge_order=2)
@@ -243,7 +253,8 @@ def _near_saturation(command: np.ndarray, limit: float, spread: int) -> np.ndarr
     if np.all(window):
         raise IdentificationError(
             f"every sample is at or within {spread} samples of the command limit {limit:g} counts "
-            f"({int(at_limit.sum())} of {n} saturated): nothing to identify from"
+            f"({int(at_limit.sum())} of {n} saturated): nothing to identify from",
+            parameters=(),
         )
     warnings.warn(
         f"{int(at_limit.sum())} of {n} logged samples have a command at or beyond the limit "

@@ -87,14 +87,16 @@ def identify(
     say = progress if progress is not None else (lambda message: None)
     robot = Robot() if robot is None else robot
     if not isinstance(robot, Robot):
-        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}")
+        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot)
     if controller_factory is None or not callable(controller_factory):
         raise InputError(
             "controller_factory(trajectory, robot) -> controller is required (e.g. controllers.AugmentedPD); "
-            f"got {controller_factory!r}"
+            f"got {controller_factory!r}",
+            name="controller_factory",
+            value=controller_factory,
         )
     if trajectory is not None and excitation:
-        raise InputError("give either trajectory or excitation=True, not both")
+        raise InputError("give either trajectory or excitation=True, not both", name="trajectory, excitation")
     name = "custom" if trajectory is not None else ("excitation" if excitation else CIRCLE)
     if trajectory is None:
         trajectory = exc.excitation_trajectory() if excitation else preset(CIRCLE)

@@ -92,16 +92,24 @@ def parallel_filter(x: np.ndarray, t: np.ndarray, cutoff: float) -> np.ndarray:
     if dt.size == 0 or np.max(np.abs(dt - period)) > 1e-3 * period:
         raise InputError(
             "parallel filtering needs uniformly sampled data (contiguous samples, e.g. from "
-            "identification.from_log); pass parallel_cutoff=None for scattered samples"
+            "identification.from_log); pass parallel_cutoff=None for scattered samples",
+            name="parallel_cutoff",
+            value=cutoff,
         )
     nyquist = 0.5 / period
     if not (np.isfinite(cutoff) and 0 < cutoff < nyquist):
-        raise InputError(f"parallel_cutoff={cutoff!r} Hz must be in (0, {nyquist:.6g}) Hz (Nyquist)")
+        raise InputError(
+            f"parallel_cutoff={cutoff!r} Hz must be in (0, {nyquist:.6g}) Hz (Nyquist)",
+            name="parallel_cutoff",
+            value=cutoff,
+            expected=f"(0, {nyquist:.6g}) Hz",
+        )
     sos = signal.butter(PARALLEL_ORDER, cutoff, btype="low", fs=1.0 / period, output="sos")
     padlen = 3 * (2 * sos.shape[0] + 1)
     if x.shape[0] <= padlen:
         raise IdentificationError(
-            f"{x.shape[0]} samples are too few for the parallel filter (needs more than {padlen})"
+            f"{x.shape[0]} samples are too few for the parallel filter (needs more than {padlen})",
+            parameters=(),
         )
     return signal.sosfiltfilt(sos, x, axis=0)
 
@@ -112,7 +120,12 @@ def sample_weights(weights: npt.ArrayLike | None, n: int) -> np.ndarray | None:
         return None
     w = np.asarray(weights, dtype=float)
     if w.shape != (n,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
-        raise InputError(f"weights must be {n} finite positive values (one per sample), got shape {w.shape}")
+        raise InputError(
+            f"weights must be {n} finite positive values (one per sample), got shape {w.shape}",
+            name="weights",
+            value=w.shape,
+            expected=(n,),
+        )
     return w
 
 
@@ -143,7 +156,8 @@ def stack(
         also = f" and |dtb_i - dta_i| of elbows {[i + 1 for i in elbows]}" if elbows else ""
         raise IdentificationError(
             f"only {used} of {n} samples have every |dta_i|{also} > {velocity_threshold!r} rad/s: need "
-            f"at least {min_samples} for {W.shape[2]} parameters"
+            f"at least {min_samples} for {W.shape[2]} parameters",
+            parameters=(),
         )
     if parallel_cutoff is not None:
         W = parallel_filter(W, samples.t, parallel_cutoff)
