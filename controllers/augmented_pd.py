@@ -22,6 +22,7 @@ from controllers.pd import PD
 from controllers.reference import JointReference
 from controllers.strategies import resolve_distribution
 from gpm import TABLE2, Board, Friction, Robot
+from gpm.units import command_of
 from gpm.validation import in_range
 
 
@@ -118,7 +119,9 @@ class AugmentedPD(PD):
     def __call__(self, t: float, theta_a: npt.ArrayLike) -> np.ndarray:
         t, y = control_inputs(t, theta_a)
         k = self.reference.index(t)
-        feedback = np.array(self._feedback(t, y, k))
-        tau = self._paper[k] if self._paper is not None else self.feedforward_torque(t, k)
-        u = feedback + self.board.to_command(tau)  # eq 31: Kp e + Kd de + k (D + f / k)
+        e1, e2, e3 = self._feedback(t, y, k)
+        f1, f2, f3 = self._paper[k] if self._paper is not None else self.feedforward_torque(t, k).tolist()
+        kb = self.board.k
+        # eq 31: Kp e + Kd de + k (D + f / k), on floats (the step's hot path)
+        u = np.array((e1 + command_of(f1, kb), e2 + command_of(f2, kb), e3 + command_of(f3, kb)))
         return board_command(u, t, y, self._failure)

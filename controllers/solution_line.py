@@ -404,11 +404,14 @@ def on_box(
     tau_p: Vector3, n: Vector3, lower: Vector3, upper: Vector3, s: float
 ) -> tuple[float, float, float]:
     """clip(tau_p + s n, lower, upper) as 3 floats [N m]: the line's point at s within the box."""
-    out = []
-    for tp, ni, lo, hi in zip(tau_p, n, lower, upper, strict=True):
-        x = tp + s * ni
-        out.append(lo if x < lo else (hi if x > hi else x))
-    return out[0], out[1], out[2]
+    x1, x2, x3 = point(tau_p, n, s)
+    l1, l2, l3 = lower
+    u1, u2, u3 = upper
+    return (
+        l1 if x1 < l1 else (u1 if x1 > u1 else x1),
+        l2 if x2 < l2 else (u2 if x2 > u2 else x2),
+        l3 if x3 < l3 else (u3 if x3 > u3 else x3),
+    )
 
 
 def _root(tau_p: Vector3, n: Vector3, lower: Vector3, upper: Vector3) -> float:

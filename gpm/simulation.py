@@ -35,6 +35,7 @@ from gpm.integrator import Integrator, check_friction_stiffness
 from gpm.plant import PlantParams
 from gpm.robot import Robot
 from gpm.simulation_result import SimulationResult
+from gpm.units import torque_of
 from gpm.validation import as_array, integer, positive
 
 _F64 = np.dtype(np.float64)  # the native float64 descriptor (other byte orders take the slow path)
@@ -241,7 +242,7 @@ def _execute(
     i0, i1, i2 = integ.ia
     res = plant.encoder_resolution
     nz = noise.tolist() if noise is not None else None
-    lim, to_torque = plant.command_limit, plant.board.to_torque  # tau = saturate(u) / k (eq 24)
+    lim, k = plant.command_limit, plant.board.k  # tau = saturate(u) / k (eq 24)
     period = plant.period
     step = integ.advance
     tau = np.zeros(6)
@@ -268,7 +269,8 @@ def _execute(
         else:
             u0, u1, u2 = _command(u, t)
         Us += (u0, u1, u2)
-        tm = tuple(to_torque(np.array((saturate(u0, lim), saturate(u1, lim), saturate(u2, lim)))).tolist())
+        u0, u1, u2 = saturate(u0, lim), saturate(u1, lim), saturate(u2, lim)  # the DAC
+        tm = (torque_of(u0, k), torque_of(u1, k), torque_of(u2, k))
         Ts += tm
         if j == n:
             Fs += integ.friction_at(q, v, tm)

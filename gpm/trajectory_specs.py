@@ -21,7 +21,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from gpm.errors import InputError
 from gpm.trajectories import MAX_SAMPLES, PRESETS, circle, line, preset
@@ -134,6 +133,8 @@ def from_csv(path: str | Path, period: float = 0.002) -> Trajectory:
             value=str(path),
         )
     period = positive("period", period, "s")
+    from scipy.interpolate import CubicSpline  # here: scipy.interpolate takes 0.3 s to import
+
     spline = CubicSpline(t - t[0], p, bc_type="clamped")
     duration = float(t[-1] - t[0])
 

@@ -20,6 +20,7 @@ where the two meet, with explicit conversions:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -32,6 +33,19 @@ K_TABLE2 = 1481.6
 
 PERIOD = 0.002
 """The paper's sampling period [s] (section 5)."""
+
+
+def torque_of(command: Any, k: float) -> Any:
+    """Eq 24 read backwards: the torque tau = u / k [N m] of a command u [counts], k
+    [counts/(N m)]. The one conversion, on floats (the simulation loop) or arrays
+    (:meth:`Board.to_torque`, which validates first)."""
+    return command / k
+
+
+def command_of(torque: Any, k: float) -> Any:
+    """Eq 24: the command u = k tau [counts] of a torque tau [N m], k [counts/(N m)]; on floats
+    (the controllers' step) or arrays (:meth:`Board.to_command`, which validates first)."""
+    return torque * k
 
 
 @dataclass(frozen=True)
@@ -52,11 +66,11 @@ class Board:
 
     def to_torque(self, command: npt.ArrayLike) -> np.ndarray:
         """Torque [N m] of a command [counts]: tau = u / k (eq 24)."""
-        return values(command, "command", "counts") / self.k
+        return torque_of(values(command, "command", "counts"), self.k)
 
     def to_command(self, torque: npt.ArrayLike) -> np.ndarray:
         """Command [counts] of a torque [N m]: u = k tau (eq 24)."""
-        return values(torque, "torque", "N m") * self.k
+        return command_of(values(torque, "torque", "N m"), self.k)
 
     def velocity_to_board(self, dq: npt.ArrayLike) -> np.ndarray:
         """Velocity [rad/s] to the board's per-sample velocity [rad/period]."""

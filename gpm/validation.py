@@ -40,6 +40,15 @@ def _numeric(x: npt.ArrayLike, name: str, expected: str, error: type[GpmError]) 
     return arr
 
 
+def _sum_is_finite(x: np.ndarray) -> bool:
+    """Whether sum(x) is finite: a quick test that every entry of a float array is (NaN and inf
+    propagate; a finite sum that overflows only sends the caller to the exact check). Short
+    vectors sum as Python floats, about 4x faster than a NumPy reduction."""
+    if x.ndim == 1 and x.size <= 16:
+        return math.isfinite(sum(x.tolist()))
+    return math.isfinite(x.sum())
+
+
 def _finite(arr: np.ndarray, name: str, error: type[GpmError]) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
@@ -57,7 +66,7 @@ def as_array(
 ) -> np.ndarray:
     """``x`` as a finite float array of exactly ``shape``, or ``error`` naming it."""
     if type(x) is np.ndarray and x.dtype.kind == "f" and x.shape == shape:  # hot loops: no copy
-        if math.isfinite(x.sum()):
+        if _sum_is_finite(x):
             return x.astype(float, copy=False)
         return _finite(x, name, error)
     expected = f"shape {shape}"
@@ -69,7 +78,7 @@ def as_array(
 
 def values(x: npt.ArrayLike, name: str, unit: str, error: type[GpmError] = InputError) -> np.ndarray:
     """``x`` of any shape as a finite float array (real numbers only), or ``error`` naming it."""
-    if type(x) is np.ndarray and x.dtype.kind == "f" and math.isfinite(x.sum()):
+    if type(x) is np.ndarray and x.dtype.kind == "f" and _sum_is_finite(x):
         return x
     arr = _numeric(x, name, f"real numbers [{unit}]", error).astype(float)
     return _finite(arr, name, error)
@@ -84,7 +93,7 @@ def as_points(
         The array with a leading batch axis, and whether the input had one.
     """
     if type(x) is np.ndarray and x.dtype.kind == "f" and x.ndim in (1, 2) and x.shape[-1] == width and x.size:
-        if math.isfinite(x.sum()):  # hot loops: no copy
+        if _sum_is_finite(x):  # hot loops: no copy
             return (x[None] if x.ndim == 1 else x).astype(float, copy=False), x.ndim == 2
     expected = f"shape ({width},) or (N, {width})"
     arr = _numeric(x, name, expected, error).astype(float)
@@ -108,6 +117,8 @@ def number(name: str, value: object, unit: str, error: type[GpmError] = InputErr
 
 def finite(name: str, value: object, unit: str, error: type[GpmError] = InputError) -> float:
     """``value`` as a finite float, or ``error``."""
+    if type(value) is float and math.isfinite(value):  # hot loops: the usual case first
+        return value
     x = number(name, value, unit, error)
     if not math.isfinite(x):
         raise error(f"{name}={value!r} {unit} must be finite", name=name, value=value, expected="finite")

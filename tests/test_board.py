@@ -23,6 +23,18 @@ def test_torque_and_command_are_inverse_and_scaled_by_k():
     np.testing.assert_allclose(b.to_torque(b.to_command(x)), x, rtol=1e-15)
 
 
+def test_the_float_kernels_of_eq24_are_the_boards_conversion():
+    """The loop's and the controllers' float path (torque_of, command_of) is Board's conversion."""
+    from gpm.units import command_of, torque_of
+
+    assert torque_of(1481.6, 1481.6) == 1.0 and command_of(-0.5, 1481.6) == -740.8
+    b, u = Board(k=1000.0), [250.0, -32767.0, 1.5]
+    assert [torque_of(x, b.k) for x in u] == b.to_torque(u).tolist() == [0.25, -32.767, 0.0015]
+    assert (
+        [command_of(x, b.k) for x in (0.25, -2.0)] == b.to_command([0.25, -2.0]).tolist() == [250.0, -2000.0]
+    )
+
+
 def test_velocity_per_sample_is_rad_per_period():
     b = Board()
     np.testing.assert_allclose(b.velocity_to_board([500.0, -1.0]), [1.0, -0.002], rtol=1e-15)
