@@ -9,12 +9,14 @@
   (round half to even) whose error is within r / 2 = 2.4e-5 rad.
 
 :func:`saturate` and :func:`quantize` are the scalar kernels, the one implementation: the
-simulation loop calls them on every sample, :class:`gpm.PlantParams` on arrays.
+simulation loop calls them on every sample, :class:`gpm.PlantParams` on arrays; :func:`at_limit`
+is what "saturated" means wherever samples are counted or dropped.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 DAC_LIMIT = 32767.0
 """Assumed command limit [counts]: a 16-bit signed DAC (the paper does not state one)."""
@@ -31,6 +33,12 @@ def saturate(u: float, limit: float) -> float:
     if u < -limit:
         return -limit
     return u
+
+
+def at_limit(u: Any, limit: float) -> Any:
+    """Whether a command is saturated: |u| >= limit, at or beyond the DAC's limit [counts] (a
+    float or an array of them; the one definition that every count of saturated samples uses)."""
+    return abs(u) >= limit
 
 
 def quantize(angle: float, resolution: float) -> float:

@@ -44,6 +44,18 @@ def base_distances(params: RobotParams, p: np.ndarray) -> np.ndarray:
     return np.hypot(p[:, None, 0] - base[None, :, 0], p[:, None, 1] - base[None, :, 1])
 
 
+def _out_of_reach(params: RobotParams, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(beyond the reach, on the base joint) masks of the base distances d (N, 3) [m]: eq 2 needs
+    0 < d_i <= 2 l (1 + :data:`REACH_TOL`)."""
+    return d > params.reach * (1.0 + REACH_TOL), d < 1e-9 * params.length
+
+
+def reachable(params: RobotParams, p: np.ndarray) -> np.ndarray:
+    """Whether every chain reaches each point (N,) of p (N, 2) [m] (the test of :func:`check_reach`)."""
+    far, near = _out_of_reach(params, base_distances(params, p))
+    return ~np.any(far | near, axis=1)
+
+
 def check_reach(params: RobotParams, p: np.ndarray, times: np.ndarray | None = None) -> np.ndarray:
     """Refuse points that a chain cannot reach: 0 < d_i <= 2 l (1 + :data:`REACH_TOL`) (eq 2).
 
@@ -60,8 +72,7 @@ def check_reach(params: RobotParams, p: np.ndarray, times: np.ndarray | None = N
             chain, its distance from the base joint and the reach 2 l (attributes of the error).
     """
     d = base_distances(params, p)
-    far = d > params.reach * (1.0 + REACH_TOL)
-    near = d < 1e-9 * params.length
+    far, near = _out_of_reach(params, d)
     bad = far | near
     if np.any(bad):
         k, i = (int(x) for x in np.unravel_index(int(np.argmax(bad)), bad.shape))

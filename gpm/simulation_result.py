@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gpm.devices import saturate
+from gpm.devices import at_limit, saturate
 from gpm.errors import InputError
 from gpm.json_values import jsonable
 from gpm.plant import PlantParams
@@ -126,7 +126,7 @@ class SimulationResult:
             "samples": float(len(self.t)),
             "max_constraint_residual": self.max_constraint_residual,
             "max_abs_tau": float(np.max(np.abs(self.tau))),
-            "saturated_fraction": float(np.mean(np.abs(self.command) > lim)),
+            "saturated_fraction": float(np.mean(at_limit(self.command, lim))),
             "max_encoder_error": float(np.max(np.abs(self.theta_a_measured - self.theta[:, :3]))),
         }
 

@@ -30,6 +30,7 @@ import numpy.typing as npt
 from scipy import signal
 
 from gpm import IdentificationError, InputError, Robot
+from gpm.devices import at_limit
 from gpm.validation import in_range, number, positive
 from identification.lstsq import IdentificationWarning
 from identification.runlog import RunLog, as_series
@@ -245,19 +246,19 @@ def from_log(
 
 def _near_saturation(command: np.ndarray, limit: float, spread: int) -> np.ndarray:
     """Samples within ``spread`` samples of one with some |u_i| >= limit (N,), with a warning."""
-    at_limit = np.any(np.abs(command) >= limit, axis=1)
-    if not np.any(at_limit):
-        return at_limit
-    n = at_limit.shape[0]
-    window = np.convolve(at_limit.astype(float), np.ones(2 * spread + 1), mode="same") > 0.5
+    saturated = np.any(at_limit(command, limit), axis=1)
+    if not np.any(saturated):
+        return saturated
+    n = saturated.shape[0]
+    window = np.convolve(saturated.astype(float), np.ones(2 * spread + 1), mode="same") > 0.5
     if np.all(window):
         raise IdentificationError(
             f"every sample is at or within {spread} samples of the command limit {limit:g} counts "
-            f"({int(at_limit.sum())} of {n} saturated): nothing to identify from",
+            f"({int(saturated.sum())} of {n} saturated): nothing to identify from",
             parameters=(),
         )
     warnings.warn(
-        f"{int(at_limit.sum())} of {n} logged samples have a command at or beyond the limit "
+        f"{int(saturated.sum())} of {n} logged samples have a command at or beyond the limit "
         f"{limit:g} counts; dropping {int(window.sum())} samples (those and {spread} on each side, "
         "where the filter spreads the unapplied part of the command)",
         IdentificationWarning,

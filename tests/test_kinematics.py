@@ -312,3 +312,17 @@ def test_singularity_at_exact_inverse_singularity_keeps_the_free_pair_finite(rob
     assert sing.chain_sines[0] == 0.0
     assert sing.cond_active == math.inf and sing.cond_pairs[0] == sing.cond_pairs[1] == math.inf
     assert math.isfinite(sing.cond_pairs[2])
+
+
+def test_reachable_is_the_reach_of_eq2_for_every_chain():
+    """Hand cases: a base joint is on no chain's domain; a point 2 l from A_1 along A_1 A_2's
+    direction is just reachable by chain 1 (d_1 = 2 l), a point 1e-9 m further is not."""
+    params = gpm.RobotParams()
+    a1, reach = np.array(params.base[0]), params.reach
+    centre = np.mean(np.asarray(params.base), axis=0)
+    u = (centre - a1) / np.linalg.norm(centre - a1)
+    p = np.array([centre, a1, a1 + reach * u, a1 + (reach + 1e-9) * u, [10.0, 10.0]])
+    d = np.linalg.norm(p[:, None, :] - np.asarray(params.base)[None], axis=2)
+    expected = np.all((d <= reach * (1 + 1e-12)) & (d > 0.0), axis=1)
+    np.testing.assert_array_equal(gpm.kinematics.reachable(params, p), expected)
+    assert expected[0] and not expected[1] and not expected[3] and not expected[4]

@@ -42,6 +42,16 @@ def test_motor_torque_saturates_at_the_dac_limit() -> None:
     np.testing.assert_array_equal(PlantParams(command_limit=math.inf).motor_torque([1e6]), [1e6 / K])
 
 
+def test_a_command_at_the_limit_counts_as_saturated() -> None:
+    """at_limit: |u| >= limit, on floats and arrays alike (every saturated-sample count uses it)."""
+    from gpm.devices import at_limit
+
+    assert at_limit(32767.0, 32767.0) and at_limit(-4e4, 32767.0) and not at_limit(32766.9, 32767.0)
+    np.testing.assert_array_equal(
+        at_limit(np.array([32767.0, -32767.0, 0.0, math.inf]), 32767.0), [1, 1, 0, 1]
+    )
+
+
 @PROPERTY
 @given(st.lists(st.floats(-5.0, 5.0), min_size=3, max_size=3))
 def test_friction_is_eq23_outside_the_coulomb_band(v: list[float]) -> None:
