@@ -136,7 +136,7 @@ class Distribution:
     ) -> None:
         self.feedforward = FeedForward(robot, board, friction)
         self.board = self.feedforward.board
-        default = float(self.board.to_torque(DAC_LIMIT))
+        default = self.board.torque_limit(DAC_LIMIT)
         self.limit = np.full(3, default) if limit is None else per_motor("limit", limit, "N m")
         if failure is not None:
             if not isinstance(failure, MotorFailure):

@@ -211,7 +211,7 @@ class PlantParams:
     @property
     def torque_limit(self) -> float:
         """Largest motor torque [N m]: command_limit / k (22.1 N m by default)."""
-        return float(self.board.to_torque(self.command_limit))
+        return self.board.torque_limit(self.command_limit)
 
     @property
     def encoder_resolution(self) -> float:
