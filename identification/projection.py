@@ -34,13 +34,29 @@ def inverse_dynamics(robot: Robot, theta: np.ndarray, dtheta: np.ndarray, ddthet
     return np.array(D).reshape(-1, 6)
 
 
+def mass_matrices(robot: Robot, theta: np.ndarray) -> np.ndarray:
+    """M (N, 6, 6) [kg m^2] of eq 16 per sample, Pinocchio's CRBA (:meth:`gpm.Robot.mass_matrix`)."""
+    return np.array([robot.mass_matrix(th) for th in theta]).reshape(-1, 6, 6)
+
+
 def projectors(robot: Robot, theta: np.ndarray) -> np.ndarray:
-    """The paper's P = I - A^T (A M^-1 A^T)^-1 A M^-1 (N, 6, 6), eq 22, from the robot's M and A.
+    """The paper's P = I - A^T (A M^-1 A^T)^-1 A M^-1 (N, 6, 6) of eq 22, batched.
+
+    Computed as P = M G (G^T M G)^-1 G^T, the same matrix: both are projectors (P^2 = P) whose null
+    space is range(A^T) (P A^T = 0 from either form, since A G = 0 and G^T x = 0 iff x is in
+    null(G^T) = range(A^T)) and whose range is M null(A) = M range(G) (P M g = M g for A g = 0);
+    a projector is fixed by its range and null space. G is analytic and batched
+    (:func:`gpm.kinematics.velocity_map`), so the only per-sample Pinocchio call is the CRBA;
+    G^T M G (2x2) is positive definite wherever G is defined (G has rank 2: p is a function of
+    theta).
 
     Raises:
-        SingularityError: A M^-1 A^T is singular at some sample.
+        SingularityError: a chain is at an inverse singularity (G undefined) at some sample.
     """
-    return np.array([robot.projector(th) for th in theta]).reshape(-1, 6, 6)
+    G = kin.velocity_map(robot.params, theta, robot.singular_tol)  # (N, 6, 2)
+    MG = mass_matrices(robot, theta) @ G
+    Gt = np.swapaxes(G, 1, 2)
+    return MG @ np.linalg.solve(Gt @ MG, Gt)
 
 
 def motion_basis(robot: Robot, theta: np.ndarray) -> np.ndarray:

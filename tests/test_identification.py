@@ -16,6 +16,9 @@ import json
 import closed_form as cf
 import numpy as np
 import pytest
+from conftest import PROPERTY, reachable_points
+from hypothesis import given
+from hypothesis import strategies as st
 
 import gpm
 from gpm import TABLE2, Board
@@ -25,6 +28,7 @@ from identification.excitation import excitation_trajectory
 from identification.full_method import full_equations, identify_full
 from identification.measured_log import identify_log
 from identification.paper_method import identify_paper, paper_equations
+from identification.projection import projectors
 from identification.runlog import RunLog
 from identification.samples import from_log, from_simulation
 from identification.simulated_run import IdentificationReport, identify
@@ -146,6 +150,16 @@ def test_exact_data_with_the_paper_projector_p(robot, circle_run):
     """The six rows of the paper's P (eq 22) per sample give the same exact answer as the motor rows."""
     fit = identify_paper(robot, circle_run[1], rows="paper")
     np.testing.assert_allclose(fit.p, P_TRUE, rtol=1e-6, atol=0)
+
+
+@PROPERTY
+@given(points=st.lists(reachable_points(min_sine=0.05), min_size=1, max_size=6))
+def test_batched_projectors_are_eq22(robot, points):
+    """identification.projection.projectors (M G (G^T M G)^-1 G^T, batched) is eq 22's P of the
+    independent closed form at poses across the workspace, near-singular ones included."""
+    theta = np.array([robot.inverse_kinematics(p) for p in points])
+    expected = np.array([cf.projector(P0, th) for th in theta])
+    np.testing.assert_allclose(projectors(robot, theta), expected, rtol=0, atol=1e-9 * np.abs(expected).max())
 
 
 def test_exact_data_full_method_recovers_base_parameters_and_friction(exact_report):
