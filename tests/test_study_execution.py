@@ -160,22 +160,25 @@ def _group_alive(pgid: int) -> bool:
 def test_killed_study_resumes_without_recomputing(tmp_path: Path) -> None:
     out, markers = tmp_path / "study.jsonl", tmp_path / "markers"
     markers.mkdir()
-    n, sleep = 24, 0.15
+    n, sleep = 32, 0.1
     cmd = [sys.executable, "-c", "import study_helpers; study_helpers.main()"]
     proc = subprocess.Popen(
         [*cmd, str(out), str(markers), str(n), str(sleep), "2"], cwd=HERE, start_new_session=True
     )
+
+    def workers() -> set[int]:  # the processes that ran tasks, but the study's own (while they start)
+        return {int(p.name.split(".")[1]) for p in markers.iterdir()} - {proc.pid}
+
     try:
         deadline = time.monotonic() + 30
-        while not out.exists() or out.read_bytes().count(b"\n") < 1 + 6:  # header + 6 rows
+        while not out.exists() or out.read_bytes().count(b"\n") < 1 + 6 or len(workers()) < 2:
             assert proc.poll() is None and time.monotonic() < deadline, "the study did not write rows"
             time.sleep(0.02)
         os.kill(proc.pid, signal.SIGKILL)  # the study process only: its workers must notice
         proc.wait(10)
-        workers = {int(p.name.split(".")[1]) for p in markers.iterdir()} - {proc.pid}
-        assert len(workers) == 2
+        assert len(workers()) == 2
         deadline = time.monotonic() + 5
-        while any(_alive(pid) for pid in workers):
+        while any(_alive(pid) for pid in workers()):
             assert time.monotonic() < deadline, "orphaned worker processes did not exit"
             time.sleep(0.05)
         while _group_alive(proc.pid):  # then the forkserver and resource tracker follow

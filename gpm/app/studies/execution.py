@@ -7,7 +7,7 @@ the backend and the number of workers:
 
 - ``workers=1``: in this process, one task after the other (no set-up; a debugger works);
 - ``workers=N`` (default: the CPUs this process may use): N local worker processes
-  (:mod:`gpm.app.studies.local_pool`);
+  (:mod:`gpm.app.studies.local_pool`; this process runs tasks too while they start);
 - ``scheduler=``: an existing Dask cluster, by its address, a cluster object or a connected
   ``dask.distributed.Client`` (:mod:`gpm.app.studies.dask_backend`; Dask is an optional extra).
 
@@ -144,7 +144,7 @@ def run_study(
         elif n_local == 1:
             _run_here(work, items, finished)
         else:
-            run_pool(name, min(n_local, len(items)), items, finished)
+            run_pool(work, name, min(n_local, len(items)), items, finished)
     assert all(row is not None for row in rows)
     return rows  # type: ignore[return-value]
 

@@ -8,15 +8,22 @@ for the next studies of the process, so that their workers start in milliseconds
 importing numpy, Pinocchio and gpm each.
 
 At most twice as many tasks as workers are handed to the pool at a time (enough to keep every
-worker busy, few to cancel when the study stops). A task that raises stops the study: no new task
-starts, those running finish and their rows are kept. A worker that dies stops it with
-:class:`gpm.app.studies.errors.WorkerCrashError`. Workers exit by themselves at once if the process
-running the study is killed (nobody would read their results).
+worker busy, few to cancel when the study stops). The first study of a process waits for the
+forkserver to start and import those modules (a second or more: as long as tens of closed-loop
+runs); meanwhile this process, otherwise idle, runs tasks itself, until the workers are forked. A
+task's row does not depend on where it runs; a task that crashes a process in native code then ends
+this one, as with ``workers=1``, and the file keeps every finished row.
+
+A task that raises stops the study: no new task starts, those running finish and their rows are
+kept. A worker that dies stops it with :class:`gpm.app.studies.errors.WorkerCrashError`. Workers
+exit by themselves at once if the process running the study is killed (nobody would read their
+results).
 """
 
 from __future__ import annotations
 
 import contextlib
+import itertools
 import multiprocessing
 import os
 import select
@@ -29,7 +36,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from gpm.app.studies.errors import WorkerCrashError
-from gpm.app.studies.outcome import Outcome, describe, execute, task_error
+from gpm.app.studies.outcome import Outcome, Work, describe, execute, task_error
 from gpm.app.studies.task import Task
 from gpm.app.studies.work_name import resolve
 
@@ -40,10 +47,10 @@ _WORKER: dict[str, Any] = {}
 
 
 def run_pool(
-    work_name: str, n: int, items: list[tuple[Task, int]], finished: Callable[[Outcome], None]
+    work: Work, work_name: str, n: int, items: list[tuple[Task, int]], finished: Callable[[Outcome], None]
 ) -> None:
-    """Run ``items`` (task, index) on ``n`` local worker processes; ``finished`` gets each outcome
-    that has a row, in completion order.
+    """Run ``items`` (task, index) on ``n`` local worker processes (and in this process while they
+    start, module docstring); ``finished`` gets each outcome that has a row, in completion order.
 
     Raises:
         TaskError: a task raised (the first one; the others are named in the message).
@@ -71,8 +78,42 @@ def run_pool(
             if len(running) >= window:
                 return
 
+    # The first tasks are handed to the pool from a thread: a submission that starts a worker
+    # waits for the forkserver to be up, meanwhile this thread runs tasks (module docstring).
+    first = list(itertools.islice(todo, window))
+    started: dict[Future[Outcome], Task] = {}
+    errors: list[BaseException] = []
+
+    def start() -> None:
+        for task, index in first:
+            try:
+                started[pool.submit(_execute_in_worker, task, index)] = task
+            except BrokenProcessPool:
+                crashed.append(task.key)
+                return
+            except BaseException as exc:  # re-raised by the study's thread
+                errors.append(exc)
+                return
+
+    starter = threading.Thread(target=start, name="gpm-study-pool-start", daemon=True)
     try:
-        refill()
+        starter.start()
+        while starter.is_alive() and not failures:
+            item = next(todo, None)
+            if item is None:
+                break
+            outcome = execute(work, *item)
+            if outcome.line is None:
+                failures.append((item[0], outcome))
+            else:
+                finished(outcome)
+        starter.join()
+        if errors:
+            raise errors[0]
+        running.update(started)
+        if failures or crashed:
+            for future in running:
+                future.cancel()
         while running:
             done, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in done:
@@ -94,6 +135,7 @@ def run_pool(
             else:
                 refill()
     except BaseException:  # KeyboardInterrupt: do not wait for long tasks
+        starter.join()
         _stop_workers(pool)
         raise
     finally:

@@ -4,6 +4,7 @@ file name it, and how a worker finds it again."""
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 from typing import Any
 
@@ -55,13 +56,24 @@ def resolve(name: str) -> Any:
 
 
 def check_importable(work: Work, name: str) -> None:
-    """Refuse a worker function that worker processes cannot import (defined in a REPL or notebook).
+    """Refuse a worker function that worker processes cannot import (defined in a REPL or notebook),
+    and a main script they cannot run again (read from stdin).
 
     Raises:
         gpm.InputError: naming the remedy.
     """
     main = sys.modules.get("__main__")
-    if work.__module__ == "__main__" and not getattr(main, "__file__", None):
+    main_file = getattr(main, "__file__", None)
+    if main_file and getattr(main, "__spec__", None) is None and not os.path.isfile(main_file):
+        # multiprocessing's worker processes run the main script again from its path
+        raise InputError(
+            f"this program's main script {main_file!r} is not a file (a script read from stdin?), which "
+            "local worker processes would run again: save it to a .py file, or run with workers=1",
+            name="work",
+            value=main_file,
+            expected="a main script that is a file",
+        )
+    if work.__module__ == "__main__" and not main_file:
         raise InputError(
             f"work={name} is defined in an interactive session (REPL, notebook), which worker processes "
             "cannot import: move it to a .py module, or run with workers=1",
