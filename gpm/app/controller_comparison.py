@@ -16,8 +16,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from controllers import CTC_GAINS, NOMINAL, PAPER_GAINS, CTCGains, NominalModel, PDGains
 from gpm import InputError, PlantParams, Robot, Trajectory
 from gpm.app.controller_specs import ControllerSpec
@@ -65,11 +63,8 @@ class ComparisonRow:
 
     @property
     def tau_squared_integral(self) -> float:
-        """Integral over the run of tau^T tau [N^2 m^2 s]: the held torques (the last command is
-        never applied) times the period."""
-        res = self.run.result
-        tau = np.asarray(res.tau)[:-1]
-        return float(np.sum(tau * tau) * res.plant.period)
+        """Integral over the run of tau^T tau [N^2 m^2 s] (:attr:`TrackingRun.tau_squared_integral`)."""
+        return self.run.tau_squared_integral
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready: ``controller``, ``trajectory``, ``rmse_mm``, ``max_error_mm``,

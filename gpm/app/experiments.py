@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -39,7 +39,7 @@ from controllers import (
     PDGains,
     compare_distributions,
 )
-from gpm import PRESETS, InputError, PlantParams, Robot, Trajectory, simulate
+from gpm import PRESETS, Friction, InputError, PlantParams, Robot, Trajectory, simulate
 from gpm.app.controller_specs import ControllerSpec, make_controller
 from gpm.app.tracking_run import TrackingRun
 from gpm.trajectory_specs import SPEC_HELP, parse_trajectory
@@ -60,6 +60,23 @@ PAPER_RMSE_MM: dict[tuple[str, float], dict[str, float]] = {
 """RMSE (eq 34) [mm] on the real robot: Table 3 (line) and Table 4 (circle), PD and augmented PD."""
 
 Progress = Callable[[str], None]
+
+
+class ControllersModel(Protocol):
+    """What :func:`track` asks of the controllers' model: :class:`controllers.NominalModel`'s
+    interface (also :class:`gpm.app.studies.model_error.SampledModel`'s, per-link factors)."""
+
+    def robot(self, truth: Robot) -> Robot:
+        """The nominal mechanism of the true one."""
+        ...
+
+    def friction_of(self, true: Friction) -> Friction:
+        """The nominal friction (board units) of the true one."""
+        ...
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready description."""
+        ...
 
 
 def describe(trajectory: str | Trajectory) -> tuple[str, Trajectory, str, float | None]:
@@ -91,7 +108,7 @@ def track(
     controller: str | ControllerSpec,
     *,
     truth: Robot | None = None,
-    nominal: NominalModel = NOMINAL,
+    nominal: NominalModel | ControllersModel = NOMINAL,
     plant: PlantParams | None = None,
     gains: PDGains = PAPER_GAINS,
     failure: MotorFailure | None = None,
@@ -109,7 +126,8 @@ def track(
             "ctc[-task]-<strategy>" (:mod:`gpm.app.controller_specs`), or a user's
             :class:`gpm.app.controller_specs.ControllerSpec`.
         truth: The true mechanism (default ``gpm.Robot()``).
-        nominal: The controllers' model relative to the truth (default :data:`NOMINAL`).
+        nominal: The controllers' model relative to the truth (default :data:`NOMINAL`; any
+            :class:`ControllersModel`).
         plant: True plant parameters (default ``gpm.PlantParams()``); its board is the controllers'.
         gains: PD gains (board units; default the paper's).
         failure: A motor failing (needs a strategy that honours it: qp, preload, minmax).

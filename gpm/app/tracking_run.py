@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from controllers import MotorFailure, NominalModel
 from gpm import SimulationResult, Trajectory
 
@@ -26,7 +28,8 @@ class TrackingRun:
         saturated: Control samples with some command at the board's limit.
         statuses: Distribution statuses counted over the run (empty for pd and apd).
         wall_time_s: Wall time of the simulation [s].
-        nominal: The controllers' model.
+        nominal: The controllers' model (:class:`controllers.NominalModel`, or another model of
+            its interface: :class:`gpm.app.experiments.ControllersModel`).
         failure: The failed motor, if any.
         min_distal_sine: With a failed motor j, the smallest |sin(tb_k - tb_i)| of the two other
             chains after the failure (their direct singularity is at 0); nan otherwise.
@@ -55,6 +58,15 @@ class TrackingRun:
     def rmse_mm(self) -> float:
         """Eq 34 [mm]."""
         return self.rmse_m * 1e3
+
+    @property
+    def tau_squared_integral(self) -> float:
+        """Integral over the run of tau^T tau [N^2 m^2 s]: the held torques (the last command is
+        never applied) times the period; nan without the simulation record."""
+        if self.result is None:
+            return math.nan
+        tau = np.asarray(self.result.tau)[:-1]
+        return float(np.sum(tau * tau) * self.result.plant.period)
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready summary (no arrays): the issue's keys "trajectory", "speed", "controller",
