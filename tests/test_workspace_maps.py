@@ -1,6 +1,7 @@
 """Workspace maps (gpm.app.studies.maps) at grid points against independent computations: the
 active-joint Jacobian of eqs 1-4 by finite differences of the closed-form IK
-(tests/closed_form.py), and brute-force scans over force directions and along the solution line."""
+(tests/closed_form.py), and brute-force scans over force directions (also with a failed motor) and
+along the solution line."""
 
 from __future__ import annotations
 
@@ -71,6 +72,12 @@ def test_peak_torques_and_preload_against_brute_force(maps):
         n = scipy.linalg.null_space(Ga.T)[:, 0]
         tp = F @ np.linalg.pinv(Ga.T).T  # (720, 3) minimum-norm torques
         np.testing.assert_allclose(maps.minnorm_peak[iy, ix], np.linalg.norm(tp, axis=1).max(), rtol=1e-4)
+        for j in range(3):  # motor j failed: the two others' unique torque, Ga[rest]^T tau = F
+            rest = [i for i in range(3) if i != j]
+            two = np.linalg.solve(Ga[rest].T, F.T).T
+            np.testing.assert_allclose(
+                maps.failed_peak[j, iy, ix], np.linalg.norm(two, axis=1).max(), rtol=1e-4
+            )
         span = 4.0 * np.abs(tp).max()
         s = np.linspace(-span, span, 40001)
         peaks = np.abs(tp[:, None, :] + s[None, :, None] * n).max(axis=2).min(axis=1)

@@ -16,10 +16,11 @@ TITLES = {
     "cond_pair": "condition number of the two chains left by a failed motor",
     "null_share": "|n_j|: share of motor j in the internal force (0: singular if it fails)",
     "minnorm_peak": "minimum-norm torque per unit force, worst direction",
+    "failed_peak": "two-motor torque per unit force, worst direction",
     "minmax_peak": "least peak motor torque per unit force, worst direction",
     "preload": "largest preload within the torque limit at rest",
 }
-LOG_SCALE = {"cond_active", "cond_pair"}
+LOG_SCALE = {"cond_active", "cond_pair", "failed_peak"}
 
 
 def _panel(fig, ax, maps: WorkspaceMaps, values: np.ndarray, name: str, title: str) -> None:

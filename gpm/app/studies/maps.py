@@ -14,6 +14,9 @@ solutions are the line tau_p(F) + s n:
   "singular"; the two-motor torque is up to sqrt(1 + 1/n_j^2) times the three motors');
 - ``minnorm_peak``: the largest |tau_p(F)| over unit forces in every direction [N m/N], the
   minimum-norm torque's worst direction: 1 / sigma_min(G_a);
+- ``failed_peak[j]``: the same with motor j failed, where the two remaining motors have the unique
+  torque (G_r^T)^-1 F of their 2x2 rows G_r: 1 / sigma_min(G_r) [N m/N] (inf at their singularity);
+  over ``minnorm_peak`` it is what the failure costs in torque there;
 - ``minmax_peak``: the smallest achievable peak torque max_i |tau_i| for a unit force, in its
   worst direction [N m/N]. The forces that torques |tau_i| <= 1 produce form the zonotope
   Z = {sum_i t_i g_i : |t_i| <= 1}; the least peak for F is Z's gauge of F, so the worst direction
@@ -36,18 +39,21 @@ from typing import Any
 import numpy as np
 
 import gpm
+from controllers import SINGULAR_TOL
 from gpm import kinematics as kin
 from gpm.json_values import jsonable
 from gpm.validation import positive
 
-MAPS = ("cond_active", "cond_pair", "null_share", "minnorm_peak", "minmax_peak", "preload")
-"""The names of the maps (``cond_pair`` and ``null_share`` have one layer per failed motor)."""
+MAPS = ("cond_active", "cond_pair", "null_share", "minnorm_peak", "failed_peak", "minmax_peak", "preload")
+"""The names of the maps (``cond_pair``, ``null_share`` and ``failed_peak`` have one layer per failed
+motor)."""
 
 UNITS = {
     "cond_active": "-",
     "cond_pair": "-",
     "null_share": "-",
     "minnorm_peak": "N m/N",
+    "failed_peak": "N m/N",
     "minmax_peak": "N m/N",
     "preload": "N m",
 }
@@ -62,7 +68,7 @@ class WorkspaceMaps:
         y: Grid ordinates (ny,) [m].
         valid: (ny, nx) True inside the regular workspace.
         cond_active, minnorm_peak, minmax_peak, preload: (ny, nx) maps (NaN outside).
-        cond_pair, null_share: (3, ny, nx), layer j for a failure of motor j (0-based).
+        cond_pair, null_share, failed_peak: (3, ny, nx), layer j for a failure of motor j (0-based).
         limit: Torque limit of the preload map [N m].
         min_sine: Margin |sin(tb_i - ta_i)| of the regular workspace.
     """
@@ -74,6 +80,7 @@ class WorkspaceMaps:
     cond_pair: np.ndarray
     null_share: np.ndarray
     minnorm_peak: np.ndarray
+    failed_peak: np.ndarray
     minmax_peak: np.ndarray
     preload: np.ndarray
     limit: float
@@ -91,6 +98,52 @@ class WorkspaceMaps:
             a = getattr(self, name)
             out[name] = [stats(layer) for layer in a] if a.ndim == 3 else stats(a)
         return out
+
+    def failure_summary(self) -> list[dict[str, float]]:
+        """What a failed motor costs over the workspace, per motor j (1-based ``motor``): the
+        fraction of the workspace where the strategies report its two remaining chains singular
+        (|n_j| < :data:`controllers.SINGULAR_TOL`, ``singular_fraction``), and the ratio
+        ``failed_peak / minnorm_peak`` (worst-direction torque per unit force with two motors over
+        three): its median, 95th percentile, and the fraction where it exceeds 2
+        (``over_2_fraction``)."""
+        inside = self.valid
+        out = []
+        for j in range(3):
+            ratio = self.failed_peak[j][inside] / self.minnorm_peak[inside]
+            out.append(
+                {
+                    "motor": j + 1,
+                    "singular_fraction": float(np.mean(self.null_share[j][inside] < SINGULAR_TOL)),
+                    "ratio_median": float(np.median(ratio)),
+                    "ratio_p95": float(np.percentile(ratio, 95)),
+                    "over_2_fraction": float(np.mean(ratio > 2.0)),
+                }
+            )
+        return out
+
+    def table(self) -> str:
+        """For humans: each map's range over the workspace, and :meth:`failure_summary`."""
+        summary = self.summary()
+        lines = [
+            f"workspace maps: {int(self.valid.sum())} grid points in the regular workspace "
+            f"(|sin(tb_i - ta_i)| >= {self.min_sine:g}), torque limit {self.limit:.4g} N m",
+            f"{'map':<30}{'unit':>7}{'min':>11}{'median':>11}{'max':>11}",
+        ]
+        for name in MAPS:
+            layers = summary[name] if isinstance(summary[name], list) else [summary[name]]
+            for j, s in enumerate(layers):
+                label = name if len(layers) == 1 else f"{name} (motor {j + 1} failed)"
+                lines.append(
+                    f"{label:<30}{UNITS[name]:>7}{s['min']:>11.4g}{s['median']:>11.4g}{s['max']:>11.4g}"
+                )
+        lines.append("a failed motor: two-motor over three-motor worst-direction torque per unit force")
+        lines.append(f"{'motor':<8}{'singular':>10}{'median':>9}{'p95':>9}{'> 2x':>8}")
+        for f in self.failure_summary():
+            lines.append(
+                f"{f['motor']:<8}{f['singular_fraction']:>10.1%}{f['ratio_median']:>9.3f}"
+                f"{f['ratio_p95']:>9.3f}{f['over_2_fraction']:>8.1%}"
+            )
+        return "\n".join(lines)
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready: the grid, the maps (nested lists, null outside), units, summary."""
@@ -178,7 +231,12 @@ def _closed_forms(robot: gpm.Robot, theta: np.ndarray, limit: float) -> dict[str
     Ga = kin.jacobian_rows(robot.params, theta)[:, :3]  # (N, 3, 2)
     n = kin.null_direction(theta)  # (N, 3)
     sv = np.linalg.svd(Ga, compute_uv=False)  # (N, 2)
-    pair = np.stack([np.linalg.cond(Ga[:, [i, k]]) for i, k in ((1, 2), (0, 2), (0, 1))], axis=1)
+    rests = ((1, 2), (0, 2), (0, 1))
+    pair = np.stack([np.linalg.cond(Ga[:, [i, k]]) for i, k in rests], axis=1)
+    with np.errstate(divide="ignore"):
+        failed = np.stack(
+            [1.0 / np.linalg.svd(Ga[:, [i, k]], compute_uv=False)[:, 1] for i, k in rests], axis=1
+        )
     # facet normals of the zonotope sum t_i g_i: u_j orthogonal to g_j; support sum_i |u_j . g_i|
     u = np.stack([-Ga[..., 1], Ga[..., 0]], axis=-1)
     u /= np.linalg.norm(u, axis=-1, keepdims=True)
@@ -189,6 +247,7 @@ def _closed_forms(robot: gpm.Robot, theta: np.ndarray, limit: float) -> dict[str
         "cond_pair": pair,
         "null_share": a,
         "minnorm_peak": 1.0 / sv[:, 1],
+        "failed_peak": failed,
         "minmax_peak": 1.0 / support.min(axis=1),
         "preload": limit * a.min(axis=1) / a.max(axis=1),
     }
