@@ -14,7 +14,9 @@ first (an unwritable ``--out``). The subcommands are defined in :mod:`gpm.app.co
 - ``identify``: a simulated identification run (or a real log, ``--log``), both methods;
 - ``reproduce``: the paper's four experiments x (pd, apd, apd-qp), the distribution comparison,
   the identification, and the figures into ``--out``;
-- ``bench``: the benchmark suite against the closed-form numpy baseline.
+- ``bench``: the benchmark suite against the closed-form numpy baseline;
+- ``study map``, ``study montecarlo``: workspace maps, and Monte Carlo robustness on local worker
+  processes or a Dask cluster (:mod:`gpm.app.study_command`).
 
 The plant is always the truth (``gpm.Robot()``: Table 1; ``gpm.PlantParams()``: Table 2
 friction, 16-bit commands, 17-bit encoders); the controllers use :data:`controllers.NOMINAL`

@@ -17,6 +17,7 @@ from gpm.app.animate_command import register_animate
 from gpm.app.cli_common import add_parser as _add
 from gpm.app.cli_common import emit, model_options, nominal_model, output_dir, progress
 from gpm.app.compare_command import register_compare
+from gpm.app.study_command import register_study
 from gpm.trajectory_specs import SPEC_HELP
 
 
@@ -197,5 +198,6 @@ REGISTRY: tuple[Callable[[Any], None], ...] = (
     register_identify,
     register_reproduce,
     register_bench,
+    register_study,
 )
 """The subcommands in the order of ``gpm --help``."""
