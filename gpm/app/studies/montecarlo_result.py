@@ -3,7 +3,8 @@
 For each controller and each figure of a run (RMSE, max error, peak torque, integral of tau^2:
 :data:`METRICS`), over the runs that did not diverge: the mean, the sample standard deviation
 (ddof = 1) and the 95 % confidence interval of the mean, mean +/- t_{0.975, n-1} s / sqrt(n)
-(Student's t: the samples are independent draws of one distribution, of unknown variance); and over
+(Student's t quantile, ``scipy.special.stdtrit``: the samples are independent draws of one
+distribution, of unknown variance; not scipy.stats, a heavy import every worker would pay); and over
 all the runs the fraction that were infeasible (:mod:`gpm.app.studies.montecarlo`). With one run the
 deviation and the interval are undefined (null in JSON).
 """
@@ -18,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy import stats
+from scipy.special import stdtrit
 
 from gpm.json_values import jsonable
 
@@ -62,7 +63,7 @@ class MetricStats:
         if n < 2:
             return cls(n, mean, math.nan, (math.nan, math.nan))
         std = float(np.std(v, ddof=1))
-        half = float(stats.t.ppf(0.5 + CONFIDENCE / 2, n - 1)) * std / math.sqrt(n)
+        half = float(stdtrit(n - 1, 0.5 + CONFIDENCE / 2)) * std / math.sqrt(n)  # Student's t quantile
         return cls(n, mean, std, (mean - half, mean + half))
 
 
