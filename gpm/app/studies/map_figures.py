@@ -1,5 +1,7 @@
 """PNG heat maps of :class:`gpm.app.studies.maps.WorkspaceMaps`, with the workspace boundary and
-the paper's four paths drawn."""
+the paper's four paths drawn: one per map, and an overview of what matters to choose a strategy
+(``map-overview.png``: isotropy, least peak torque, room for a preload, what the worst single motor
+failure costs)."""
 
 from __future__ import annotations
 
@@ -23,9 +25,22 @@ TITLES = {
 LOG_SCALE = {"cond_active", "cond_pair", "failed_peak"}
 
 
-def _panel(fig, ax, maps: WorkspaceMaps, values: np.ndarray, name: str, title: str) -> None:
-    data = np.log10(values) if name in LOG_SCALE else values
-    mesh = ax.pcolormesh(maps.x, maps.y, np.ma.masked_invalid(data), shading="nearest", cmap="viridis")
+def _panel(
+    fig,
+    ax,
+    maps: WorkspaceMaps,
+    values: np.ndarray,
+    name: str,
+    title: str,
+    log: bool | None = None,
+    vmax: float | None = None,
+) -> None:
+    log = name in LOG_SCALE if log is None else log
+    data = np.log10(values) if log else values
+    top = None if vmax is None else (np.log10(vmax) if log else vmax)
+    mesh = ax.pcolormesh(
+        maps.x, maps.y, np.ma.masked_invalid(data), shading="nearest", cmap="viridis", vmax=top
+    )
     ax.contour(maps.x, maps.y, maps.valid.astype(float), levels=[0.5], colors="k", linewidths=0.8)
     for preset in sorted(gpm.PRESETS):
         p = gpm.preset(preset).p
@@ -34,9 +49,9 @@ def _panel(fig, ax, maps: WorkspaceMaps, values: np.ndarray, name: str, title: s
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(title, fontsize=8)
-    unit = UNITS[name]
+    unit = UNITS.get(name, "-")
     bar = fig.colorbar(mesh, ax=ax, shrink=0.8)
-    bar.set_label(f"log10 ({unit})" if name in LOG_SCALE else f"[{unit}]")
+    bar.set_label(f"log10 ({unit})" if log else f"[{unit}]")
 
 
 def write_map_figures(maps: WorkspaceMaps, directory: str | Path) -> list[Path]:
@@ -56,4 +71,34 @@ def write_map_figures(maps: WorkspaceMaps, directory: str | Path) -> list[Path]:
         path = out / f"map-{name}.png"
         fig.savefig(path, dpi=110)
         paths.append(path)
+    paths.append(write_overview(maps, out / "map-overview.png"))
     return paths
+
+
+def write_overview(maps: WorkspaceMaps, path: str | Path) -> Path:
+    """Four panels: cond(G_a) (log), the least peak torque per unit force (min-max), the largest
+    preload, and the worst single motor failure's cost, max_j failed_peak[j] / minnorm_peak (log,
+    the contour where it doubles the torque). Returns the path written."""
+    fig = figure(2, 4.2, width=10.0)
+    axes = fig.subplots(2, 2).ravel()
+    worst = np.max(maps.failed_peak / maps.minnorm_peak[None], axis=0)
+    _panel(fig, axes[0], maps, maps.cond_active, "cond_active", TITLES["cond_active"])
+    _panel(fig, axes[1], maps, maps.minmax_peak, "minmax_peak", TITLES["minmax_peak"] + " [N m/N]")
+    _panel(
+        fig, axes[2], maps, maps.preload, "preload", f"largest preload within {maps.limit:.3g} N m at rest"
+    )
+    _panel(
+        fig,
+        axes[3],
+        maps,
+        worst,
+        "failure_cost",
+        "worst single motor failure: two-motor / three-motor torque\n(worst direction; white: x2; "
+        "colours stop at x10)",
+        log=True,
+        vmax=10.0,
+    )
+    axes[3].contour(maps.x, maps.y, np.nan_to_num(worst, nan=0.0), levels=[2.0], colors="w", linewidths=0.8)
+    out = Path(path)
+    fig.savefig(out, dpi=110)
+    return out
