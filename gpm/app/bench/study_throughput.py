@@ -1,0 +1,273 @@
+"""Study throughput: closed-loop runs per second of a Monte Carlo study, per backend.
+
+:func:`measure` runs the same study (:func:`gpm.app.studies.montecarlo.montecarlo`, ``runs``
+samples of one controller on one trajectory, default 100 runs of ``apd-qp`` on circle-0.5) on:
+
+- 1 worker: in the calling process (``workers=1``), the reference;
+- 2 local worker processes (``workers=2``) in a process whose forkserver already runs (warm), and
+  the first study of a fresh process (cold: it starts the forkserver, which imports gpm, while the
+  study's process runs tasks itself), timed in a subprocess from the call to the end;
+- a Dask ``LocalCluster`` of 2 worker processes of 1 thread, started beforehand as an existing
+  cluster would be (its start-up is reported apart): the first study on it (cold: the Dask workers
+  import gpm with their first task) and the next ones (warm).
+
+Each figure is a study's wall time from the call to the last row (engine start-up included), the
+median over ``repeats`` rounds, the backends taking turns in each round so that they see the same
+machine. Parallel efficiency = throughput / (workers x the 1-worker throughput). ``busy`` is the
+time the workers spent in tasks over workers x wall time (what start-up, dispatch and the tail
+cost, free of the machine's speed); ``slowdown`` is the mean task time over the 1-worker one (what
+running two at once costs the machine itself: a shared host, other processes; no scheduler wins it
+back). The 1-minute load average and the whole machine's busy cores (/proc/stat) during each run
+say how quiet the machine was.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from gpm.app.studies.montecarlo import MonteCarloOptions, montecarlo
+from gpm.app.studies.progress import Progress
+
+RUNS = 100
+"""Runs of the measured study (the issue's 100-run study)."""
+
+TARGET_EFFICIENCY = 0.85
+"""Target: parallel efficiency of 2 workers on this 2-core machine (issue 11)."""
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One timed study.
+
+    Attributes:
+        wall: Wall time from the call to the last row [s].
+        task_seconds: Sum of the tasks' times in their workers [s].
+        load: 1-minute load average when it started.
+        machine: Busy cores of the whole machine during it (nan off Linux).
+    """
+
+    wall: float
+    task_seconds: float
+    load: float
+    machine: float
+
+
+@dataclass(frozen=True)
+class StudyThroughput:
+    """The measured studies per backend (module docstring).
+
+    Attributes:
+        runs: Runs per study.
+        trajectory: The trajectory; controller: the controller of every run.
+        workers: Worker count per backend.
+        samples: Timed studies per backend.
+        dask_startup_s: Start-up of the Dask LocalCluster [s] (not counted), nan without Dask.
+    """
+
+    runs: int
+    trajectory: str
+    controller: str
+    workers: dict[str, int]
+    samples: dict[str, list[Sample]] = field(default_factory=dict)
+    dask_startup_s: float = float("nan")
+
+    def throughput(self, backend: str) -> float:
+        """Median runs per second of a backend."""
+        return statistics.median(self.runs / s.wall for s in self.samples[backend])
+
+    def efficiency(self, backend: str) -> float:
+        """Throughput over workers x the 1-worker throughput."""
+        return self.throughput(backend) / (self.workers[backend] * self.throughput(SERIAL))
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready: per backend its runs/s, efficiency, and the timed samples."""
+        rows = {}
+        for name, samples in self.samples.items():
+            rows[name] = {
+                "workers": self.workers[name],
+                "runs_per_s": self.throughput(name),
+                "efficiency": self.efficiency(name),
+                "samples": [vars(s) for s in samples],
+            }
+        return {
+            "runs": self.runs,
+            "trajectory": self.trajectory,
+            "controller": self.controller,
+            "target_efficiency": TARGET_EFFICIENCY,
+            "dask_startup_s": self.dask_startup_s,
+            "backends": rows,
+        }
+
+    def table(self) -> str:
+        """For humans: per backend runs/s (median, range), efficiency, busy, slowdown, load."""
+        serial = self.samples[SERIAL]
+        per_task = statistics.median(s.task_seconds / self.runs for s in serial)
+        lines = [
+            f"study throughput: {self.runs} closed-loop runs of {self.controller} on {self.trajectory} "
+            f"({per_task * 1e3:.0f} ms each in one process); medians over "
+            f"{min(len(v) for v in self.samples.values())}+ studies per backend",
+            f"{'backend':<30}{'runs/s':>8}{'range':>14}{'effic.':>8}{'busy':>7}{'slowdown':>9}"
+            f"{'load':>6}{'machine':>8}  target",
+        ]
+        for name, samples in self.samples.items():
+            n = self.workers[name]
+            rates = [self.runs / s.wall for s in samples]
+            busy = statistics.median(s.task_seconds / (n * s.wall) for s in samples)
+            slow = statistics.median(s.task_seconds / self.runs for s in samples) / per_task
+            load = statistics.median(s.load for s in samples)
+            machine = statistics.median(s.machine for s in samples)
+            eff = self.efficiency(name)
+            target = (
+                "" if n == 1 else f"  >={TARGET_EFFICIENCY:.0%} {'yes' if eff >= TARGET_EFFICIENCY else 'NO'}"
+            )
+            lines.append(
+                f"{name:<30}{statistics.median(rates):8.2f}{f'{min(rates):.1f}-{max(rates):.1f}':>14}"
+                f"{eff:8.1%}{busy:7.1%}{slow:9.3f}{load:6.2f}{machine:8.2f}{target}"
+            )
+        if self.dask_startup_s == self.dask_startup_s:
+            lines.append(f"(Dask LocalCluster start-up {self.dask_startup_s:.2f} s, not counted)")
+        lines.append(
+            "busy: task time / (workers x wall); slowdown: mean task time / the 1-worker one; load: "
+            "1-min load average; machine: busy cores of the whole machine during the study"
+        )
+        return "\n".join(lines)
+
+
+SERIAL = "1 worker (in-process)"
+LOCAL = "2 local workers"
+LOCAL_COLD = "2 local workers, cold"
+DASK = "Dask 2 processes"
+DASK_COLD = "Dask 2 processes, cold"
+
+
+def _machine_busy() -> float:
+    """CPU seconds the whole machine has been busy (all cores); nan off Linux."""
+    try:
+        ticks = [int(x) for x in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:9]]
+    except OSError:
+        return float("nan")
+    return (sum(ticks) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")
+
+
+def _timed(trajectory: str, options: MonteCarloOptions, **backend: Any) -> Sample:
+    seconds: list[float] = []
+
+    def progress(p: Progress) -> None:
+        seconds.append(p.seconds)
+
+    load, busy0, t0 = os.getloadavg()[0], _machine_busy(), time.perf_counter()
+    montecarlo(trajectory, options, progress=progress, **backend)
+    wall = time.perf_counter() - t0
+    return Sample(wall, sum(seconds), load, (_machine_busy() - busy0) / wall)
+
+
+def _cold_local(trajectory: str, runs: int, controller: str) -> Sample:
+    """The first 2-worker study of a fresh Python process (timed inside it, imports excluded)."""
+    code = [
+        sys.executable,
+        "-m",
+        "gpm.app.bench.study_throughput",
+        "--cold",
+        trajectory,
+        str(runs),
+        controller,
+    ]
+    out = subprocess.run(code, check=True, capture_output=True, text=True).stdout
+    return Sample(**json.loads(out.strip().splitlines()[-1]))
+
+
+def measure(
+    runs: int = RUNS,
+    repeats: int = 3,
+    *,
+    trajectory: str = "circle-0.5",
+    controller: str = "apd-qp",
+    dask: bool = True,
+    progress: Any = None,
+) -> StudyThroughput:
+    """Time the study on every backend, ``repeats`` rounds (module docstring).
+
+    Args:
+        runs: Runs per study.
+        repeats: Rounds; each times every backend once.
+        trajectory, controller: What every run tracks, and with what.
+        dask: Also the Dask LocalCluster (skipped if Dask is not installed).
+        progress: Called with a line of text after each timed study.
+    """
+    options = MonteCarloOptions(samples=runs, controllers=(controller,))
+    result = StudyThroughput(runs, trajectory, controller, {SERIAL: 1, LOCAL_COLD: 2, LOCAL: 2})
+    backends: dict[str, Any] = {
+        SERIAL: lambda: _timed(trajectory, options, workers=1),
+        LOCAL_COLD: lambda: _cold_local(trajectory, runs, controller),
+        LOCAL: lambda: _timed(trajectory, options, workers=2),
+    }
+    cluster = None
+    if dask:
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            dask = False
+    try:
+        if dask:
+            t0 = time.perf_counter()
+            cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
+            client = Client(cluster)
+            object.__setattr__(result, "dask_startup_s", time.perf_counter() - t0)
+            result.workers.update({DASK_COLD: 2, DASK: 2})
+            result.samples[DASK_COLD] = [_timed(trajectory, options, scheduler=client)]
+            backends[DASK] = lambda: _timed(trajectory, options, scheduler=client)
+        _timed(
+            trajectory, MonteCarloOptions(samples=4, controllers=(controller,)), workers=2
+        )  # forkserver up
+        for _ in range(repeats):
+            for name, run in backends.items():
+                result.samples.setdefault(name, []).append(run())
+                if progress is not None:
+                    s = result.samples[name][-1]
+                    progress(f"{name}: {runs / s.wall:.2f} runs/s (load {s.load:.2f})")
+    finally:
+        if cluster is not None:
+            client.close()
+            cluster.close()
+    order = [SERIAL, LOCAL, LOCAL_COLD, DASK, DASK_COLD]
+    samples = {name: result.samples[name] for name in order if name in result.samples}
+    result.samples.clear()
+    result.samples.update(samples)
+    return result
+
+
+def main() -> None:
+    """``python -m gpm.app.bench.study_throughput [--runs 100] [--repeats 3] [--no-dask]``."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=RUNS)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-dask", action="store_true")
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument(
+        "--cold", nargs=3, metavar=("TRAJECTORY", "RUNS", "CONTROLLER"), help=argparse.SUPPRESS
+    )
+    args = parser.parse_args()
+    if args.cold:
+        trajectory, runs, controller = args.cold
+        sample = _timed(
+            trajectory, MonteCarloOptions(samples=int(runs), controllers=(controller,)), workers=2
+        )
+        print(json.dumps(vars(sample)))
+        return
+    result = measure(
+        args.runs, args.repeats, dask=not args.no_dask, progress=lambda m: print(m, file=sys.stderr)
+    )
+    print(json.dumps(result.as_dict()) if args.json else result.table())
+
+
+if __name__ == "__main__":
+    main()
