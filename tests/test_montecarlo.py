@@ -78,6 +78,8 @@ def test_statistics_equal_numpy_on_the_per_run_rows(serial) -> None:
             assert row[f"{key}_std"] == pytest.approx(std, rel=1e-12)
             assert row[f"{key}_ci95"] == pytest.approx([mean - half, mean + half], rel=1e-12)
         assert row["infeasible_fraction"] == np.mean([r["infeasible"] for r in runs])
+        assert row["saturated_fraction"] == np.mean([r["saturated_steps"] > 0 for r in runs])
+        assert row["unsolved_fraction"] == np.mean([r["infeasible_steps"] > 0 for r in runs])
     for r in serial.runs:  # infeasible: some step saturated or found no torque within the limits
         assert r["infeasible"] == (r["saturated_steps"] + r["infeasible_steps"] > 0)
         assert r["peak_torque_nm"] <= LIMITED.torque_limit + 1e-9  # the plant's limit

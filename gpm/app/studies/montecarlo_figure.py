@@ -1,6 +1,6 @@
 """The PNG of a Monte Carlo study: per figure of a run, its distribution over the samples for every
 controller (box: quartiles, whiskers: 5th and 95th percentiles, points: every sample; the mean's
-95 % interval as a bar), with each controller's infeasible fraction."""
+95 % interval as a bar), with each controller's infeasible fraction and its saturated part."""
 
 from __future__ import annotations
 
@@ -27,7 +27,8 @@ def plot_montecarlo(result: MonteCarloResult, path: str | Path) -> Path:
     axes = fig.subplots(2, 2).ravel()
     rng = np.random.default_rng(0)  # the points' horizontal jitter only
     labels = [
-        f"{n}\n{s.infeasible_fraction:.0%} infeasible" for n, s in zip(names, result.summaries, strict=True)
+        f"{n}\n{s.infeasible_fraction:.0%} infeasible\n({s.saturated_fraction:.0%} saturated)"
+        for n, s in zip(names, result.summaries, strict=True)
     ]
     for ax, (key, title) in zip(axes, METRICS.items(), strict=True):
         table = arrays[key]

@@ -5,7 +5,8 @@ For each controller and each figure of a run (RMSE, max error, peak torque, inte
 (ddof = 1) and the 95 % confidence interval of the mean, mean +/- t_{0.975, n-1} s / sqrt(n)
 (Student's t quantile, ``scipy.special.stdtrit``: the samples are independent draws of one
 distribution, of unknown variance; not scipy.stats, a heavy import every worker would pay); and over
-all the runs the fraction that were infeasible (:mod:`gpm.app.studies.montecarlo`). With one run the
+all the runs the fraction that were infeasible (:mod:`gpm.app.studies.montecarlo`), and apart the
+fractions where a command saturated and where the distribution found no solution. With one run the
 deviation and the interval are undefined (null in JSON).
 """
 
@@ -75,7 +76,12 @@ class StrategySummary:
         strategy: The controller's name ("pd", "apd", "apd-qp", ...).
         n: Its runs (one per sample).
         metrics: :class:`MetricStats` per figure of :data:`METRICS`.
-        infeasible_fraction: Fraction of its runs that were infeasible [-].
+        infeasible_fraction: Fraction of its runs that were infeasible [-]: one of the two next,
+            or diverged.
+        saturated_fraction: Fraction of its runs where some command saturated at the DAC's limit
+            (feed-forward and feedback together asked more than the motor gives) [-].
+        unsolved_fraction: Fraction of its runs where the distribution found, at some step, no
+            torque within the limits meeting FF (status infeasible or singular) [-].
         diverged: Its runs whose simulation diverged.
     """
 
@@ -83,24 +89,35 @@ class StrategySummary:
     n: int
     metrics: dict[str, MetricStats]
     infeasible_fraction: float
+    saturated_fraction: float
+    unsolved_fraction: float
     diverged: int
 
     @classmethod
     def of(cls, strategy: str, runs: Sequence[dict[str, Any]]) -> StrategySummary:
         """The summary of one controller's run rows."""
         metrics = {name: MetricStats.of([r[name] for r in runs]) for name in METRICS}
-        infeasible = sum(bool(r["infeasible"]) for r in runs)
-        return cls(
-            strategy, len(runs), metrics, infeasible / len(runs), sum(bool(r["diverged"]) for r in runs)
-        )
+        n = len(runs)
+        infeasible = sum(bool(r["infeasible"]) for r in runs) / n
+        saturated = sum(bool(r["saturated_steps"]) for r in runs) / n
+        unsolved = sum(bool(r["infeasible_steps"]) for r in runs) / n
+        diverged = sum(bool(r["diverged"]) for r in runs)
+        return cls(strategy, n, metrics, infeasible, saturated, unsolved, diverged)
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready: ``strategy``, ``n``, per figure ``<figure>_mean``, ``_std``, ``_ci95`` (pair),
-        ``infeasible_fraction``, ``diverged``."""
+        ``infeasible_fraction``, ``saturated_fraction``, ``unsolved_fraction``, ``diverged``."""
         out: dict[str, Any] = {"strategy": self.strategy, "n": self.n}
         for name, s in self.metrics.items():
             out.update({f"{name}_mean": s.mean, f"{name}_std": s.std, f"{name}_ci95": list(s.ci95)})
-        out.update({"infeasible_fraction": self.infeasible_fraction, "diverged": self.diverged})
+        out.update(
+            {
+                "infeasible_fraction": self.infeasible_fraction,
+                "saturated_fraction": self.saturated_fraction,
+                "unsolved_fraction": self.unsolved_fraction,
+                "diverged": self.diverged,
+            }
+        )
         return out
 
 
@@ -184,12 +201,15 @@ class MonteCarloResult:
             + ("" if o.failure is None else f", {_failure_text(o)}"),
             "mean [95 % interval of the mean]",
             f"{'controller':<12}{'RMSE [mm]':>24}{'max error [mm]':>24}{'peak torque [N m]':>24}"
-            f"{'int tau^2 [N^2 m^2 s]':>26}{'infeasible':>11}",
+            f"{'int tau^2 [N^2 m^2 s]':>26}{'infeasible':>11}{'saturated':>10}{'no FF sol.':>11}",
         ]
         for s in self.summaries:
             cells = "".join(_cell(s.metrics[m], 26 if m == "tau_squared_n2m2s" else 24) for m in METRICS)
             note = f" ({s.diverged} diverged)" if s.diverged else ""
-            lines.append(f"{s.strategy:<12}{cells}{s.infeasible_fraction:>11.1%}{note}")
+            lines.append(
+                f"{s.strategy:<12}{cells}{s.infeasible_fraction:>11.1%}{s.saturated_fraction:>10.1%}"
+                f"{s.unsolved_fraction:>11.1%}{note}"
+            )
         return "\n".join(lines)
 
 
