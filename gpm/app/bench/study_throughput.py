@@ -17,8 +17,10 @@ machine. Parallel efficiency = throughput / (workers x the 1-worker throughput).
 time the workers spent in tasks over workers x wall time (what start-up, dispatch and the tail
 cost, free of the machine's speed); ``slowdown`` is the mean task time over the 1-worker one (what
 running two at once costs the machine itself: a shared host, other processes; no scheduler wins it
-back). The 1-minute load average and the whole machine's busy cores (/proc/stat) during each run
-say how quiet the machine was.
+back). The 1-minute load average, the whole machine's busy cores (/proc/stat) during each run, and
+``others``, those cores less the study's own task time per second (a lower bound of what other
+processes took), say how quiet the machine was. ``wait`` waits, before each study, up to that many
+seconds for a second in which the machine is idle (on a shared machine).
 """
 
 from __future__ import annotations
@@ -108,7 +110,7 @@ class StudyThroughput:
         }
 
     def table(self) -> str:
-        """For humans: per backend runs/s (median, range), efficiency, busy, slowdown, load."""
+        """For humans: per backend runs/s (median, range), efficiency, busy, slowdown, load, others."""
         serial = self.samples[SERIAL]
         per_task = statistics.median(s.task_seconds / self.runs for s in serial)
         lines = [
@@ -116,7 +118,7 @@ class StudyThroughput:
             f"({per_task * 1e3:.0f} ms each in one process); medians over "
             f"{min(len(v) for v in self.samples.values())}+ studies per backend",
             f"{'backend':<30}{'runs/s':>8}{'range':>14}{'effic.':>8}{'busy':>7}{'slowdown':>9}"
-            f"{'load':>6}{'machine':>8}  target",
+            f"{'load':>6}{'machine':>8}{'others':>7}  target",
         ]
         for name, samples in self.samples.items():
             n = self.workers[name]
@@ -125,19 +127,21 @@ class StudyThroughput:
             slow = statistics.median(s.task_seconds / self.runs for s in samples) / per_task
             load = statistics.median(s.load for s in samples)
             machine = statistics.median(s.machine for s in samples)
+            others = statistics.median(max(0.0, s.machine - s.task_seconds / s.wall) for s in samples)
             eff = self.efficiency(name)
             target = (
                 "" if n == 1 else f"  >={TARGET_EFFICIENCY:.0%} {'yes' if eff >= TARGET_EFFICIENCY else 'NO'}"
             )
             lines.append(
                 f"{name:<30}{statistics.median(rates):8.2f}{f'{min(rates):.1f}-{max(rates):.1f}':>14}"
-                f"{eff:8.1%}{busy:7.1%}{slow:9.3f}{load:6.2f}{machine:8.2f}{target}"
+                f"{eff:8.1%}{busy:7.1%}{slow:9.3f}{load:6.2f}{machine:8.2f}{others:7.2f}{target}"
             )
         if self.dask_startup_s == self.dask_startup_s:
             lines.append(f"(Dask LocalCluster start-up {self.dask_startup_s:.2f} s, not counted)")
         lines.append(
             "busy: task time / (workers x wall); slowdown: mean task time / the 1-worker one; load: "
-            "1-min load average; machine: busy cores of the whole machine during the study"
+            "1-min load average; machine: busy cores of the whole machine during the study; others: "
+            "machine less the study's task time per second (medians over the studies)"
         )
         return "\n".join(lines)
 
@@ -156,6 +160,16 @@ def _machine_busy() -> float:
     except OSError:
         return float("nan")
     return (sum(ticks) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")
+
+
+def wait_idle(limit: float, quiet: float = 0.2) -> None:
+    """Wait up to ``limit`` [s] for a second in which the machine uses less than ``quiet`` cores."""
+    deadline = time.monotonic() + limit
+    while time.monotonic() < deadline:
+        busy0, t0 = _machine_busy(), time.perf_counter()
+        time.sleep(1.0)
+        if not (_machine_busy() - busy0) / (time.perf_counter() - t0) >= quiet:  # nan: no /proc
+            return
 
 
 def _timed(trajectory: str, options: MonteCarloOptions, **backend: Any) -> Sample:
@@ -192,6 +206,7 @@ def measure(
     trajectory: str = "circle-0.5",
     controller: str = "apd-qp",
     dask: bool = True,
+    wait: float = 0.0,
     progress: Any = None,
 ) -> StudyThroughput:
     """Time the study on every backend, ``repeats`` rounds (module docstring).
@@ -201,6 +216,7 @@ def measure(
         repeats: Rounds; each times every backend once.
         trajectory, controller: What every run tracks, and with what.
         dask: Also the Dask LocalCluster (skipped if Dask is not installed).
+        wait: Before each study, wait up to this long [s] for an idle second (:func:`wait_idle`).
         progress: Called with a line of text after each timed study.
     """
     options = MonteCarloOptions(samples=runs, controllers=(controller,))
@@ -230,6 +246,7 @@ def measure(
         )  # forkserver up
         for _ in range(repeats):
             for name, run in backends.items():
+                wait_idle(wait)
                 result.samples.setdefault(name, []).append(run())
                 if progress is not None:
                     s = result.samples[name][-1]
@@ -251,6 +268,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=RUNS)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-dask", action="store_true")
+    parser.add_argument("--wait", type=float, default=0.0, help="wait up to this long for an idle second [s]")
     parser.add_argument("--json", action="store_true")
     parser.add_argument(
         "--cold", nargs=3, metavar=("TRAJECTORY", "RUNS", "CONTROLLER"), help=argparse.SUPPRESS
@@ -264,7 +282,11 @@ def main() -> None:
         print(json.dumps(vars(sample)))
         return
     result = measure(
-        args.runs, args.repeats, dask=not args.no_dask, progress=lambda m: print(m, file=sys.stderr)
+        args.runs,
+        args.repeats,
+        dask=not args.no_dask,
+        wait=args.wait,
+        progress=lambda m: print(m, file=sys.stderr),
     )
     print(json.dumps(result.as_dict()) if args.json else result.table())
 
