@@ -17,10 +17,12 @@ machine. Parallel efficiency = throughput / (workers x the 1-worker throughput).
 time the workers spent in tasks over workers x wall time (what start-up, dispatch and the tail
 cost, free of the machine's speed); ``slowdown`` is the mean task time over the 1-worker one (what
 running two at once costs the machine itself: a shared host, other processes; no scheduler wins it
-back). The 1-minute load average, the whole machine's busy cores (/proc/stat) during each run, and
-``others``, those cores less the study's own task time per second (a lower bound of what other
-processes took), say how quiet the machine was. ``wait`` waits, before each study, up to that many
-seconds for a second in which the machine is idle (on a shared machine).
+back). On a shared machine a study during which other processes took CPU says little about the
+backend: ``others`` is the machine's busy cores (/proc/stat) less this process tree's CPU (/proc,
+sampled every 0.2 s), and the medians are over the *quiet* studies (others < :data:`QUIET` cores)
+when there are any (the column ``quiet`` says how many of how many). Rounds are added, up to
+``minutes``, until every backend has ``quiet`` of them; ``wait`` waits before each study up to that
+many seconds for an idle second. The 1-minute load average is shown beside.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import os
 import statistics
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,6 +48,9 @@ RUNS = 100
 TARGET_EFFICIENCY = 0.85
 """Target: parallel efficiency of 2 workers on this 2-core machine (issue 11)."""
 
+QUIET = 0.15
+"""Most CPU [cores] other processes may take during a study that counts as quiet."""
+
 
 @dataclass(frozen=True)
 class Sample:
@@ -55,12 +61,20 @@ class Sample:
         task_seconds: Sum of the tasks' times in their workers [s].
         load: 1-minute load average when it started.
         machine: Busy cores of the whole machine during it (nan off Linux).
+        others: Cores that other processes took during it: machine less this process tree's CPU
+            per second (nan off Linux).
     """
 
     wall: float
     task_seconds: float
     load: float
     machine: float
+    others: float = float("nan")
+
+    @property
+    def quiet(self) -> bool:
+        """Whether other processes took less than :data:`QUIET` cores (True where unknown)."""
+        return not self.others >= QUIET
 
 
 @dataclass(frozen=True)
@@ -82,9 +96,14 @@ class StudyThroughput:
     samples: dict[str, list[Sample]] = field(default_factory=dict)
     dask_startup_s: float = float("nan")
 
+    def counted(self, backend: str) -> list[Sample]:
+        """The backend's quiet studies, or all of them if none was quiet."""
+        quiet = [s for s in self.samples[backend] if s.quiet]
+        return quiet or self.samples[backend]
+
     def throughput(self, backend: str) -> float:
-        """Median runs per second of a backend."""
-        return statistics.median(self.runs / s.wall for s in self.samples[backend])
+        """Median runs per second of a backend (over :meth:`counted`)."""
+        return statistics.median(self.runs / s.wall for s in self.counted(backend))
 
     def efficiency(self, backend: str) -> float:
         """Throughput over workers x the 1-worker throughput."""
@@ -111,37 +130,35 @@ class StudyThroughput:
 
     def table(self) -> str:
         """For humans: per backend runs/s (median, range), efficiency, busy, slowdown, load, others."""
-        serial = self.samples[SERIAL]
-        per_task = statistics.median(s.task_seconds / self.runs for s in serial)
+        per_task = statistics.median(s.task_seconds / self.runs for s in self.counted(SERIAL))
         lines = [
             f"study throughput: {self.runs} closed-loop runs of {self.controller} on {self.trajectory} "
-            f"({per_task * 1e3:.0f} ms each in one process); medians over "
-            f"{min(len(v) for v in self.samples.values())}+ studies per backend",
-            f"{'backend':<30}{'runs/s':>8}{'range':>14}{'effic.':>8}{'busy':>7}{'slowdown':>9}"
-            f"{'load':>6}{'machine':>8}{'others':>7}  target",
+            f"({per_task * 1e3:.0f} ms each in one process); medians over the quiet studies",
+            f"{'backend':<28}{'runs/s':>8}{'range (all)':>13}{'effic.':>8}{'busy':>7}{'slowdown':>9}"
+            f"{'load':>6}{'others':>7}{'quiet':>7}  target",
         ]
-        for name, samples in self.samples.items():
-            n = self.workers[name]
-            rates = [self.runs / s.wall for s in samples]
+        for name, everything in self.samples.items():
+            samples, n = self.counted(name), self.workers[name]
+            rates = [self.runs / s.wall for s in everything]
             busy = statistics.median(s.task_seconds / (n * s.wall) for s in samples)
             slow = statistics.median(s.task_seconds / self.runs for s in samples) / per_task
             load = statistics.median(s.load for s in samples)
-            machine = statistics.median(s.machine for s in samples)
-            others = statistics.median(max(0.0, s.machine - s.task_seconds / s.wall) for s in samples)
+            others = max(s.others for s in samples)
+            quiet = sum(s.quiet for s in everything)
             eff = self.efficiency(name)
-            target = (
-                "" if n == 1 else f"  >={TARGET_EFFICIENCY:.0%} {'yes' if eff >= TARGET_EFFICIENCY else 'NO'}"
-            )
+            met = "yes" if eff >= TARGET_EFFICIENCY else "NO"
+            target = "" if n == 1 else f"  >={TARGET_EFFICIENCY:.0%} {met}"
             lines.append(
-                f"{name:<30}{statistics.median(rates):8.2f}{f'{min(rates):.1f}-{max(rates):.1f}':>14}"
-                f"{eff:8.1%}{busy:7.1%}{slow:9.3f}{load:6.2f}{machine:8.2f}{others:7.2f}{target}"
+                f"{name:<28}{self.throughput(name):8.2f}{f'{min(rates):.1f}-{max(rates):.1f}':>13}"
+                f"{eff:8.1%}{busy:7.1%}{slow:9.3f}{load:6.2f}{others:7.2f}{f'{quiet}/{len(everything)}':>7}"
+                f"{target}"
             )
         if self.dask_startup_s == self.dask_startup_s:
             lines.append(f"(Dask LocalCluster start-up {self.dask_startup_s:.2f} s, not counted)")
         lines.append(
             "busy: task time / (workers x wall); slowdown: mean task time / the 1-worker one; load: "
-            "1-min load average; machine: busy cores of the whole machine during the study; others: "
-            "machine less the study's task time per second (medians over the studies)"
+            "1-min load average; others: the most CPU [cores] other processes took in the counted "
+            f"studies; quiet: studies with others < {QUIET} cores (none: all are counted)"
         )
         return "\n".join(lines)
 
@@ -172,20 +189,76 @@ def wait_idle(limit: float, quiet: float = 0.2) -> None:
             return
 
 
+class _TreeCPU:
+    """CPU seconds of this process and its descendants (Linux /proc), sampled every 0.2 s in a
+    thread, so that a process that ends meanwhile counts up to its last sample."""
+
+    def __enter__(self) -> _TreeCPU:
+        self.seen: dict[int, float] = {}
+        self.start = self._sample()
+        self.done = threading.Event()
+        self.thread = threading.Thread(target=self._loop, daemon=True)
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.done.set()
+        self.thread.join()
+        self._sample()
+
+    @property
+    def used(self) -> float:
+        """CPU seconds used since the start [s] (nan off Linux)."""
+        if self.start is None:
+            return float("nan")
+        return sum(self.seen.values()) - sum(self.start.values())
+
+    def _loop(self) -> None:
+        while not self.done.wait(0.2):
+            self._sample()
+
+    def _sample(self) -> dict[int, float] | None:
+        try:
+            names = [d for d in os.listdir("/proc") if d.isdigit()]
+        except OSError:
+            return None
+        parent, cpu, tick = {}, {}, os.sysconf("SC_CLK_TCK")
+        for d in names:
+            try:
+                fields = Path("/proc", d, "stat").read_text().rsplit(")", 1)[1].split()
+            except (OSError, IndexError):
+                continue
+            parent[int(d)] = int(fields[1])
+            cpu[int(d)] = (int(fields[11]) + int(fields[12])) / tick
+        tree, grew = {os.getpid()}, True
+        while grew:
+            more = {pid for pid, pp in parent.items() if pp in tree} - tree
+            tree |= more
+            grew = bool(more)
+        now = {pid: cpu[pid] for pid in tree if pid in cpu}
+        for pid, c in now.items():
+            self.seen[pid] = max(self.seen.get(pid, 0.0), c)
+        return now
+
+
 def _timed(trajectory: str, options: MonteCarloOptions, **backend: Any) -> Sample:
     seconds: list[float] = []
 
     def progress(p: Progress) -> None:
         seconds.append(p.seconds)
 
-    load, busy0, t0 = os.getloadavg()[0], _machine_busy(), time.perf_counter()
-    montecarlo(trajectory, options, progress=progress, **backend)
-    wall = time.perf_counter() - t0
-    return Sample(wall, sum(seconds), load, (_machine_busy() - busy0) / wall)
+    load, busy0 = os.getloadavg()[0], _machine_busy()
+    with _TreeCPU() as tree:
+        t0 = time.perf_counter()
+        montecarlo(trajectory, options, progress=progress, **backend)
+        wall = time.perf_counter() - t0
+    machine = (_machine_busy() - busy0) / wall
+    return Sample(wall, sum(seconds), load, machine, max(0.0, machine - tree.used / wall))
 
 
 def _cold_local(trajectory: str, runs: int, controller: str) -> Sample:
-    """The first 2-worker study of a fresh Python process (timed inside it, imports excluded)."""
+    """The first 2-worker study of a fresh Python process (timed inside it, imports excluded; its
+    others count this process, which sleeps meanwhile)."""
     code = [
         sys.executable,
         "-m",
@@ -207,6 +280,8 @@ def measure(
     controller: str = "apd-qp",
     dask: bool = True,
     wait: float = 0.0,
+    quiet: int = 0,
+    minutes: float = 10.0,
     progress: Any = None,
 ) -> StudyThroughput:
     """Time the study on every backend, ``repeats`` rounds (module docstring).
@@ -217,6 +292,8 @@ def measure(
         trajectory, controller: What every run tracks, and with what.
         dask: Also the Dask LocalCluster (skipped if Dask is not installed).
         wait: Before each study, wait up to this long [s] for an idle second (:func:`wait_idle`).
+        quiet: Add rounds until every backend has this many quiet studies, ...
+        minutes: ... for at most this long [min] in all.
         progress: Called with a line of text after each timed study.
     """
     options = MonteCarloOptions(samples=runs, controllers=(controller,))
@@ -244,13 +321,22 @@ def measure(
         _timed(
             trajectory, MonteCarloOptions(samples=4, controllers=(controller,)), workers=2
         )  # forkserver up
-        for _ in range(repeats):
+        deadline = time.monotonic() + 60.0 * minutes
+        rounds = 0
+
+        def short(name: str) -> bool:
+            return sum(s.quiet for s in result.samples.get(name, [])) < quiet
+
+        while rounds < repeats or (time.monotonic() < deadline and any(short(n) for n in backends)):
+            rounds += 1
             for name, run in backends.items():
+                if rounds > repeats and not short(name):
+                    continue
                 wait_idle(wait)
                 result.samples.setdefault(name, []).append(run())
                 if progress is not None:
                     s = result.samples[name][-1]
-                    progress(f"{name}: {runs / s.wall:.2f} runs/s (load {s.load:.2f})")
+                    progress(f"{name}: {runs / s.wall:.2f} runs/s (others {s.others:.2f}, load {s.load:.2f})")
     finally:
         if cluster is not None:
             client.close()
@@ -269,6 +355,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-dask", action="store_true")
     parser.add_argument("--wait", type=float, default=0.0, help="wait up to this long for an idle second [s]")
+    parser.add_argument("--quiet", type=int, default=0, help="quiet studies wanted per backend")
+    parser.add_argument("--minutes", type=float, default=10.0, help="then stop adding rounds")
     parser.add_argument("--json", action="store_true")
     parser.add_argument(
         "--cold", nargs=3, metavar=("TRAJECTORY", "RUNS", "CONTROLLER"), help=argparse.SUPPRESS
@@ -286,6 +374,8 @@ def main() -> None:
         args.repeats,
         dask=not args.no_dask,
         wait=args.wait,
+        quiet=args.quiet,
+        minutes=args.minutes,
         progress=lambda m: print(m, file=sys.stderr),
     )
     print(json.dumps(result.as_dict()) if args.json else result.table())
