@@ -13,7 +13,9 @@ samples of one controller on one trajectory, default 100 runs of ``apd-qp`` on c
 
 Each figure is a study's wall time from the call to the last row (engine start-up included), the
 median over ``repeats`` rounds, the backends taking turns in each round so that they see the same
-machine. Parallel efficiency = throughput / (workers x the 1-worker throughput). ``busy`` is the
+machine. Parallel efficiency = throughput / (workers x the 1-worker throughput); the *paired*
+efficiency takes each study against the 1-worker study of its own round (the machine's speed
+drifts between rounds). ``busy`` is the
 time the workers spent in tasks over workers x wall time (what start-up, dispatch and the tail
 cost, free of the machine's speed); ``slowdown`` is the mean task time over the 1-worker one (what
 running two at once costs the machine itself: a shared host, other processes; no scheduler wins it
@@ -28,17 +30,17 @@ many seconds for an idle second. The 1-minute load average is shown beside.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import statistics
 import subprocess
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
+from gpm.app.bench.machine_load import TreeCPU, machine_busy, wait_idle
 from gpm.app.studies.montecarlo import MonteCarloOptions, montecarlo
 from gpm.app.studies.progress import Progress
 
@@ -63,6 +65,7 @@ class Sample:
         machine: Busy cores of the whole machine during it (nan off Linux).
         others: Cores that other processes took during it: machine less this process tree's CPU
             per second (nan off Linux).
+        round: The round it was timed in (the 1-worker study of the same round is its pair).
     """
 
     wall: float
@@ -70,6 +73,7 @@ class Sample:
     load: float
     machine: float
     others: float = float("nan")
+    round: int = 0
 
     @property
     def quiet(self) -> bool:
@@ -109,6 +113,15 @@ class StudyThroughput:
         """Throughput over workers x the 1-worker throughput."""
         return self.throughput(backend) / (self.workers[backend] * self.throughput(SERIAL))
 
+    def paired_efficiency(self, backend: str) -> float:
+        """Median over rounds of the efficiency against the 1-worker study of the same round (the
+        machine's speed drifts between rounds), over the rounds where both were quiet if any."""
+        serial = {s.round: s for s in self.samples[SERIAL]}
+        pairs = [(s, serial[s.round]) for s in self.samples[backend] if s.round in serial]
+        quiet = [(s, r) for s, r in pairs if s.quiet and r.quiet]
+        ratios = [r.wall / (self.workers[backend] * s.wall) for s, r in quiet or pairs]
+        return statistics.median(ratios) if ratios else float("nan")
+
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready: per backend its runs/s, efficiency, and the timed samples."""
         rows = {}
@@ -117,6 +130,7 @@ class StudyThroughput:
                 "workers": self.workers[name],
                 "runs_per_s": self.throughput(name),
                 "efficiency": self.efficiency(name),
+                "paired_efficiency": self.paired_efficiency(name),
                 "samples": [vars(s) for s in samples],
             }
         return {
@@ -134,8 +148,8 @@ class StudyThroughput:
         lines = [
             f"study throughput: {self.runs} closed-loop runs of {self.controller} on {self.trajectory} "
             f"({per_task * 1e3:.0f} ms each in one process); medians over the quiet studies",
-            f"{'backend':<28}{'runs/s':>8}{'range (all)':>13}{'effic.':>8}{'busy':>7}{'slowdown':>9}"
-            f"{'load':>6}{'others':>7}{'quiet':>7}  target",
+            f"{'backend':<28}{'runs/s':>8}{'range (all)':>13}{'effic.':>8}{'paired':>8}{'busy':>7}"
+            f"{'slowdown':>9}{'load':>6}{'others':>7}{'quiet':>7}  target",
         ]
         for name, everything in self.samples.items():
             samples, n = self.counted(name), self.workers[name]
@@ -150,12 +164,14 @@ class StudyThroughput:
             target = "" if n == 1 else f"  >={TARGET_EFFICIENCY:.0%} {met}"
             lines.append(
                 f"{name:<28}{self.throughput(name):8.2f}{f'{min(rates):.1f}-{max(rates):.1f}':>13}"
-                f"{eff:8.1%}{busy:7.1%}{slow:9.3f}{load:6.2f}{others:7.2f}{f'{quiet}/{len(everything)}':>7}"
+                f"{eff:8.1%}{self.paired_efficiency(name):8.1%}{busy:7.1%}{slow:9.3f}{load:6.2f}{others:7.2f}"
+                f"{f'{quiet}/{len(everything)}':>7}"
                 f"{target}"
             )
         if self.dask_startup_s == self.dask_startup_s:
             lines.append(f"(Dask LocalCluster start-up {self.dask_startup_s:.2f} s, not counted)")
         lines.append(
+            "paired: efficiency against the 1-worker study of the same round (median); "
             "busy: task time / (workers x wall); slowdown: mean task time / the 1-worker one; load: "
             "1-min load average; others: the most CPU [cores] other processes took in the counted "
             f"studies; quiet: studies with others < {QUIET} cores (none: all are counted)"
@@ -170,89 +186,18 @@ DASK = "Dask 2 processes"
 DASK_COLD = "Dask 2 processes, cold"
 
 
-def _machine_busy() -> float:
-    """CPU seconds the whole machine has been busy (all cores); nan off Linux."""
-    try:
-        ticks = [int(x) for x in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:9]]
-    except OSError:
-        return float("nan")
-    return (sum(ticks) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")
-
-
-def wait_idle(limit: float, quiet: float = 0.2) -> None:
-    """Wait up to ``limit`` [s] for a second in which the machine uses less than ``quiet`` cores."""
-    deadline = time.monotonic() + limit
-    while time.monotonic() < deadline:
-        busy0, t0 = _machine_busy(), time.perf_counter()
-        time.sleep(1.0)
-        if not (_machine_busy() - busy0) / (time.perf_counter() - t0) >= quiet:  # nan: no /proc
-            return
-
-
-class _TreeCPU:
-    """CPU seconds of this process and its descendants (Linux /proc), sampled every 0.2 s in a
-    thread, so that a process that ends meanwhile counts up to its last sample."""
-
-    def __enter__(self) -> _TreeCPU:
-        self.seen: dict[int, float] = {}
-        self.start = self._sample()
-        self.done = threading.Event()
-        self.thread = threading.Thread(target=self._loop, daemon=True)
-        self.thread.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.done.set()
-        self.thread.join()
-        self._sample()
-
-    @property
-    def used(self) -> float:
-        """CPU seconds used since the start [s] (nan off Linux)."""
-        if self.start is None:
-            return float("nan")
-        return sum(self.seen.values()) - sum(self.start.values())
-
-    def _loop(self) -> None:
-        while not self.done.wait(0.2):
-            self._sample()
-
-    def _sample(self) -> dict[int, float] | None:
-        try:
-            names = [d for d in os.listdir("/proc") if d.isdigit()]
-        except OSError:
-            return None
-        parent, cpu, tick = {}, {}, os.sysconf("SC_CLK_TCK")
-        for d in names:
-            try:
-                fields = Path("/proc", d, "stat").read_text().rsplit(")", 1)[1].split()
-            except (OSError, IndexError):
-                continue
-            parent[int(d)] = int(fields[1])
-            cpu[int(d)] = (int(fields[11]) + int(fields[12])) / tick
-        tree, grew = {os.getpid()}, True
-        while grew:
-            more = {pid for pid, pp in parent.items() if pp in tree} - tree
-            tree |= more
-            grew = bool(more)
-        now = {pid: cpu[pid] for pid in tree if pid in cpu}
-        for pid, c in now.items():
-            self.seen[pid] = max(self.seen.get(pid, 0.0), c)
-        return now
-
-
 def _timed(trajectory: str, options: MonteCarloOptions, **backend: Any) -> Sample:
     seconds: list[float] = []
 
     def progress(p: Progress) -> None:
         seconds.append(p.seconds)
 
-    load, busy0 = os.getloadavg()[0], _machine_busy()
-    with _TreeCPU() as tree:
+    load, busy0 = os.getloadavg()[0], machine_busy()
+    with TreeCPU() as tree:
         t0 = time.perf_counter()
         montecarlo(trajectory, options, progress=progress, **backend)
         wall = time.perf_counter() - t0
-    machine = (_machine_busy() - busy0) / wall
+    machine = (machine_busy() - busy0) / wall
     return Sample(wall, sum(seconds), load, machine, max(0.0, machine - tree.used / wall))
 
 
@@ -330,10 +275,10 @@ def measure(
         while rounds < repeats or (time.monotonic() < deadline and any(short(n) for n in backends)):
             rounds += 1
             for name, run in backends.items():
-                if rounds > repeats and not short(name):
+                if rounds > repeats and not short(name) and name != SERIAL:  # the reference: always
                     continue
                 wait_idle(wait)
-                result.samples.setdefault(name, []).append(run())
+                result.samples.setdefault(name, []).append(dataclasses.replace(run(), round=rounds))
                 if progress is not None:
                     s = result.samples[name][-1]
                     progress(f"{name}: {runs / s.wall:.2f} runs/s (others {s.others:.2f}, load {s.load:.2f})")
