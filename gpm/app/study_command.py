@@ -142,7 +142,11 @@ def register_study(sub: Any) -> None:
     from gpm.app.studies.montecarlo import CONTROLLERS, ENCODER_NOISE, FAILURE_CONTROLLERS
 
     study = sub.add_parser(
-        "study", help="studies: workspace maps, Monte Carlo robustness", description=__doc__
+        "study",
+        help="studies: workspace maps, Monte Carlo robustness",
+        description="studies beyond one trajectory: 'gpm study map' (the workspace maps, in one process: "
+        "they take a fraction of a second) and 'gpm study montecarlo' (many closed-loop runs on local "
+        "worker processes or a Dask cluster; --out DIR keeps every finished run and resumes)",
     )
     kinds = study.add_subparsers(dest="study", required=True, metavar="{map,montecarlo}")
 
@@ -165,7 +169,7 @@ def register_study(sub: Any) -> None:
         "montecarlo",
         cmd_montecarlo,
         "Monte Carlo robustness: every controller closed loop on a trajectory under random model error, "
-        "encoder noise, optional motor failure and torque limit; mean, std, 95 %% interval per controller",
+        "encoder noise, optional motor failure and torque limit; mean, std, 95-percent interval each",
     )
     p.add_argument("trajectory", help=f"the reference: {SPEC_HELP}")
     p.add_argument("--samples", type=int, default=100, help="number of samples N (default 100)")
