@@ -25,7 +25,7 @@ from scipy.special import stdtrit
 from gpm.json_values import jsonable
 
 if TYPE_CHECKING:
-    from gpm.app.studies.montecarlo import MonteCarloOptions
+    from gpm.app.studies.montecarlo_options import MonteCarloOptions
 
 METRICS = {
     "rmse_mm": "RMSE (eq 34) [mm]",
