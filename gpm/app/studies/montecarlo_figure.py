@@ -27,7 +27,7 @@ def plot_montecarlo(result: MonteCarloResult, path: str | Path) -> Path:
     axes = fig.subplots(2, 2).ravel()
     rng = np.random.default_rng(0)  # the points' horizontal jitter only
     labels = [
-        f"{n}\n{s.infeasible_fraction:.0%} infeasible\n({s.saturated_fraction:.0%} saturated)"
+        f"{n}\ninfeasible {s.infeasible_fraction:.0%}\nsaturated {s.saturated_fraction:.0%}"
         for n, s in zip(names, result.summaries, strict=True)
     ]
     for ax, (key, title) in zip(axes, METRICS.items(), strict=True):
@@ -60,7 +60,10 @@ def plot_montecarlo(result: MonteCarloResult, path: str | Path) -> Path:
     fig.suptitle(
         f"{result.trajectory}: {o.samples} samples (seed {result.seed}); model error sigma mass "
         f"{o.error.mass:.0%}, inertia {o.error.inertia:.0%}, COM {o.error.com:.0%}, friction "
-        f"{o.error.friction:.0%}; black: mean and its 95 % interval",
+        f"{o.error.friction:.0%}"
+        + ("" if o.torque_limit is None else f"; torque limit {o.torque_limit:g} N m")
+        + ("" if o.failure is None else f"; motor {o.failure.motor or 'any'} fails")
+        + "; black: mean and its 95 % interval",
         fontsize=9,
     )
     out = Path(path)
