@@ -87,6 +87,9 @@ def test_run_quick_returns_finite_figures() -> None:
     for key in ("identify_paper_s", "identify_full_s", "identify_paper_mb", "identify_full_mb"):
         assert len(d[key]) == 2 and all(math.isfinite(v) and v > 0 for v in d[key]), key
     assert all(isinstance(v, bool) for v in d["targets"].values())
+    studies = d["study_throughput"]["backends"]  # 1 and 2 local workers (no Dask in a quick run)
+    assert len(studies) == 3 and all(b["runs_per_s"] > 0 for b in studies.values())
+    assert "study throughput: 8 closed-loop runs" in report.table()
     header = report.table().splitlines()[0].split()
     assert header == ["quantity", "gpm", "baseline", "ratio", "target", "met"]
     assert messages

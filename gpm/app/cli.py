@@ -51,9 +51,16 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(f"{self.prog}: error: {message}", self.format_usage())
 
 
+DESCRIPTION = (
+    "Model, simulate, control and identify the GPM2002 redundantly actuated planar parallel "
+    "manipulator (Zhang et al. 2007), and compare how its three motors share the torque."
+)
+"""What ``gpm --help`` says first (plain text: argparse does not render reST)."""
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every subcommand (:mod:`gpm.app.commands`)."""
-    parser = _Parser(prog="gpm", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="gpm", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"gpm {gpm.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for register in commands.REGISTRY:

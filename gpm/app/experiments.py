@@ -42,6 +42,7 @@ from controllers import (
 from gpm import PRESETS, Friction, InputError, PlantParams, Robot, Trajectory, simulate
 from gpm.app.controller_specs import ControllerSpec, make_controller
 from gpm.app.tracking_run import TrackingRun
+from gpm.devices import at_limit
 from gpm.trajectory_specs import SPEC_HELP, parse_trajectory
 
 EXPERIMENTS = ("line-0.2", "line-0.5", "circle-0.2", "circle-0.5")
@@ -153,7 +154,7 @@ def track(
     wall = time.perf_counter() - t0
     err = res.tracking_error(ref)[res.t <= ref.duration + 1e-9]
     tau = res.tau[:-1]  # the last command is never applied
-    saturated = int(np.count_nonzero(np.any(np.abs(res.command) >= plant.command_limit, axis=1)))
+    saturated = int(np.count_nonzero(np.any(at_limit(res.command, plant.command_limit), axis=1)))
     sine = math.nan
     if failure is not None:
         after = ctl.reference.theta[: ctl.reference.last][ctl.reference.t >= failure.time]

@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from gpm.app.bench import control_step, plant_speed
+from gpm.app.bench.study_throughput import TARGET_EFFICIENCY, StudyThroughput
 
 STEP_LIMIT_US = 50.0
 """Target: median ``apd-qp`` control step [us] (40x margin on the paper's 2 ms period)."""
@@ -64,6 +65,8 @@ class BenchReport:
         control_steps: p50 / p99 / max of the control step per strategy and status
             (:mod:`gpm.app.bench.control_step`).
         plant_speeds: Real-time factors per friction law (:mod:`gpm.app.bench.plant_speed`).
+        study_throughput: Closed-loop runs per second of a Monte Carlo study per backend
+            (:mod:`gpm.app.bench.study_throughput`), None if not measured.
         machine: Processor, core count, memory, versions; date: UTC time of the run.
     """
 
@@ -93,6 +96,7 @@ class BenchReport:
     date: str
     control_steps: tuple[control_step.StepTimes, ...] = ()
     plant_speeds: tuple[plant_speed.PlantSpeed, ...] = ()
+    study_throughput: StudyThroughput | None = None
 
     @property
     def identify_10s_s(self) -> float:
@@ -123,6 +127,12 @@ class BenchReport:
             "exact_friction_at_least_56x": bool(
                 self.plant_speeds and self.plant_speeds[0].closed_loop >= MUJOCO_REALTIME
             ),
+            "study_efficiency_at_least_85pc": self.study_throughput is not None
+            and all(
+                self.study_throughput.efficiency(name) >= TARGET_EFFICIENCY
+                for name, n in self.study_throughput.workers.items()
+                if n > 1
+            ),
         }
 
     def as_dict(self) -> dict[str, Any]:
@@ -130,10 +140,11 @@ class BenchReport:
         out: dict[str, Any] = {
             k: (list(v) if isinstance(v, tuple) else v)
             for k, v in asdict(self).items()
-            if k not in ("control_steps", "plant_speeds")
+            if k not in ("control_steps", "plant_speeds", "study_throughput")
         }
         out["control_steps"] = [r._asdict() for r in self.control_steps]
         out["plant_speeds"] = [r._asdict() for r in self.plant_speeds]
+        out["study_throughput"] = None if self.study_throughput is None else self.study_throughput.as_dict()
         out["identify_10s_s"] = self.identify_10s_s
         out["control_step_ratio"] = self.control_step_us / self.baseline_step_us
         out["identify_paper_exponent"] = self.growth_exponent(self.identify_paper_s)
@@ -206,5 +217,7 @@ class BenchReport:
             )
         if self.control_steps:
             lines += ["", control_step.table(list(self.control_steps))]
+        if self.study_throughput is not None:
+            lines += ["", self.study_throughput.table()]
         lines.append(f"{'quick run; ' if self.quick else ''}{self.machine}; {self.date}")
         return "\n".join(lines)

@@ -16,7 +16,9 @@
    rest on the same point, so the repeated log is continuous up to the final tracking error);
 6. the peak memory of those identifications (``tracemalloc``, a separate untimed pass);
 7. the control step's p50 / p99 / max per strategy and status (:mod:`gpm.app.bench.control_step`);
-8. the closed-loop and plant-alone real-time factors per friction law (:mod:`gpm.app.bench.plant_speed`).
+8. the closed-loop and plant-alone real-time factors per friction law (:mod:`gpm.app.bench.plant_speed`);
+9. the throughput of a 100-run Monte Carlo study on 1 and 2 local workers and on a 2-worker Dask
+   LocalCluster when the ``dask`` extra is installed (:mod:`gpm.app.bench.study_throughput`).
 
 Timing: ``time.perf_counter_ns`` around batches of consecutive calls (per-call time = batch time /
 batch size), garbage collector off, the first pass (warm-up) discarded; the figure is the median
@@ -44,7 +46,7 @@ import proxsuite
 
 import gpm
 from controllers import AugmentedPD, QPDistribution, make_distribution
-from gpm.app.bench import control_step, plant_speed
+from gpm.app.bench import control_step, plant_speed, study_throughput
 from gpm.app.bench.baseline import BaselineAPD, ClosedFormModel
 from gpm.app.bench.report import BenchReport
 from identification import RunLog, from_log, identify_full, identify_paper
@@ -266,6 +268,13 @@ def machine() -> str:
     )
 
 
+def _has_dask() -> bool:
+    """Whether the optional Dask extra is installed (its backend is then timed too)."""
+    import importlib.util
+
+    return importlib.util.find_spec("distributed") is not None
+
+
 def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
     """Run the benchmark suite (module docstring) and return its figures.
 
@@ -298,6 +307,10 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
     say("control step per strategy and status: p50 / p99 / max")
     cases = control_step.CASES[:3] if quick else control_step.CASES + control_step.SOLVER_CASES
     steps_table = tuple(control_step.time_cases(cases, passes=1 if quick else 3))
+    say("study throughput: a Monte Carlo study on 1 and 2 local workers and on a Dask LocalCluster")
+    studies = study_throughput.measure(
+        8 if quick else study_throughput.RUNS, 1 if quick else 3, dask=not quick and _has_dask(), quiet=0
+    )
     return BenchReport(
         control_step_us=steps["apd-qp"],
         baseline_step_us=steps["baseline"],
@@ -325,4 +338,5 @@ def run(quick: bool = False, progress: Progress | None = None) -> BenchReport:
         date=datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         control_steps=steps_table,
         plant_speeds=speeds,
+        study_throughput=studies,
     )

@@ -193,12 +193,12 @@ def workspace_maps(
     """
     robot = gpm.Robot() if robot is None else robot
     step = positive("step", step, "m")
-    limit = float(gpm.Board().to_torque(gpm.DAC_LIMIT)) if limit is None else positive("limit", limit, "N m")
+    limit = gpm.Board().torque_limit(gpm.DAC_LIMIT) if limit is None else positive("limit", limit, "N m")
     min_sine = positive("min_sine", min_sine, "")
     xs, ys = grid(robot, step)
     X, Y = np.meshgrid(xs, ys)
     p = np.column_stack([X.ravel(), Y.ravel()])
-    inside = np.all(kin.base_distances(robot.params, p) <= robot.params.reach, axis=1)
+    inside = kin.reachable(robot.params, p)
     inside &= np.all(kin.base_distances(robot.params, p) > 1e-9 * robot.params.length, axis=1)
     theta = np.full((p.shape[0], 6), np.nan)
     if np.any(inside):
