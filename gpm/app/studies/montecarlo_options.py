@@ -107,7 +107,7 @@ class MonteCarloOptions:
                 value=self.failure,
             )
         if self.torque_limit is not None:
-            top = float(Board().to_torque(DAC_LIMIT))
+            top = Board().torque_limit(DAC_LIMIT)
             limit = positive("torque limit", self.torque_limit, "N m")
             if limit > top:
                 raise InputError(
