@@ -2,9 +2,10 @@
 
 Every function takes N samples at once, theta, dtheta, ddtheta (N, 6) [rad, rad/s, rad/s^2] in the
 paper's absolute angles (SPEC.md section 1), and evaluates the robot's own model sample by sample:
-D = M ddtheta + C dtheta by Pinocchio's RNEA (:meth:`gpm.Robot.inverse_dynamics`), the paper's P
-of eq 22 (:meth:`gpm.Robot.projector`), and the velocity map G (dtheta = G dp, A G = 0) of
-:func:`gpm.kinematics.velocity_map` (analytic, batched).
+D = M ddtheta + C dtheta by Pinocchio's RNEA (:meth:`gpm.Robot.inverse_dynamics`), M by its CRBA,
+the paper's P of eq 22 (the matrix of :meth:`gpm.Robot.projector`, batched by :func:`projectors`),
+and the velocity map G (dtheta = G dp, A G = 0) of :func:`gpm.kinematics.velocity_map` (analytic,
+batched).
 
 Constraint forces A^T lambda are eliminated by a left factor whose null space is range(A^T).
 Two such factors are offered:
