@@ -45,14 +45,7 @@ def output_dir(path: str | None) -> Path | None:
         raise gpm.InputError(
             f"--out {str(out)!r} is an existing file, not a directory", name="--out", value=path
         )
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
-            pass
-    except OSError as exc:
-        raise gpm.InputError(
-            f"--out {str(out)!r} cannot be written: {exc.strerror or exc}", name="--out", value=path
-        ) from exc
+    _check_writable(out, out, path, create=True)
     return out
 
 
@@ -76,14 +69,22 @@ def output_file(path: str, suffixes: tuple[str, ...]) -> Path:
     parent = out.parent if str(out.parent) else Path(".")
     if not parent.is_dir():
         raise gpm.InputError(f"--out {str(out)!r}: its directory does not exist", name="--out", value=path)
+    _check_writable(parent, out, path)
+    return out
+
+
+def _check_writable(directory: Path, out: Path, path: str, create: bool = False) -> None:
+    """A temporary file can be made in ``directory`` (created first with ``create``), else
+    :class:`gpm.InputError` naming ``--out``."""
     try:
-        with tempfile.TemporaryFile(dir=parent):
+        if create:
+            directory.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=directory):
             pass
     except OSError as exc:
         raise gpm.InputError(
             f"--out {str(out)!r} cannot be written: {exc.strerror or exc}", name="--out", value=path
         ) from exc
-    return out
 
 
 def nominal_model(args: argparse.Namespace) -> controllers.NominalModel:
