@@ -31,6 +31,20 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 PROPERTY = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
+@pytest.fixture(scope="module")
+def dask_client():
+    """A Dask client on an in-process LocalCluster (2 workers of 1 thread), one per test module;
+    skips the module's Dask tests when ``distributed`` (the ``dask`` extra) is not installed."""
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0"
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        yield client
+
+
 @pytest.fixture(scope="session")
 def robot() -> gpm.Robot:
     """The paper's GPM2002 (read-only: do not mutate its params or modes)."""

@@ -37,18 +37,6 @@ LIMITED = MonteCarloOptions(samples=3, controllers=("pd", "apd-qp", "apd-minmax"
 
 
 @pytest.fixture(scope="module")
-def dask_client():
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0"
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        yield client
-
-
-@pytest.fixture(scope="module")
 def serial():
     return montecarlo(SPEC, LIMITED, seed=5, workers=1, progress=None)
 

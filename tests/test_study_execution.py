@@ -47,18 +47,6 @@ def _markers(directory: Path) -> collections.Counter[str]:
     return collections.Counter(p.name.split(".")[0] for p in directory.iterdir())
 
 
-@pytest.fixture(scope="module")
-def dask_threads():
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0"
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        yield client
-
-
 # ------------------------------------------------------------------------------------- seeds
 def test_derive_seed_is_the_spawned_child_whatever_the_count() -> None:
     for n in (4, 9):
@@ -80,12 +68,12 @@ def test_appended_tasks_leave_earlier_rows_unchanged() -> None:
 
 
 # ------------------------------------------------------------------------------------ backends
-def test_rows_are_identical_on_every_backend(tmp_path: Path, dask_threads: Any) -> None:
+def test_rows_are_identical_on_every_backend(tmp_path: Path, dask_client: Any) -> None:
     tasks = study_tasks(12, sleep=0.003, draws=4)
     runs = {
         "one": {"workers": 1},
         "two": {"workers": 2},
-        "dask": {"scheduler": dask_threads},
+        "dask": {"scheduler": dask_client},
     }
     rows = {}
     files = {}
@@ -295,15 +283,15 @@ def test_a_failing_task_stops_the_study_and_is_named(tmp_path: Path) -> None:
     assert isinstance(info.value.__cause__, RuntimeError)  # in-process: the exception itself
 
 
-def test_a_failing_task_on_dask_is_named(tmp_path: Path, dask_threads: Any) -> None:
+def test_a_failing_task_on_dask_is_named(tmp_path: Path, dask_client: Any) -> None:
     out = tmp_path / "study.jsonl"
     tasks = study_tasks(4, sleep=0.01)
     bad = [*tasks[:3], Task("t003", {**tasks[3].params, "fail": True})]
     with pytest.raises(TaskError, match=r"task 't003' \(index 3\) failed: RuntimeError") as info:
-        run_study(bad, seeded_work, out=out, scheduler=dask_threads, progress=None)
+        run_study(bad, seeded_work, out=out, scheduler=dask_client, progress=None)
     assert "seeded_work" in info.value.worker_traceback
     assert "t003" not in {r["key"] for r in _records(out)[1]}
-    assert run_study(tasks, seeded_work, out=out, scheduler=dask_threads, progress=None) == run_study(
+    assert run_study(tasks, seeded_work, out=out, scheduler=dask_client, progress=None) == run_study(
         tasks, seeded_work, workers=1, progress=None
     )
 
