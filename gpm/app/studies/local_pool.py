@@ -30,7 +30,7 @@ import select
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
@@ -68,14 +68,15 @@ def run_pool(
         initargs=(work_name, os.getpid()),
     )
 
-    def refill() -> None:
-        for task, index in todo:
+    def submit(batch: Iterator[tuple[Task, int]], into: dict[Future[Outcome], Task]) -> None:
+        """Hand ``batch`` to the pool until ``into`` holds ``window`` futures (or the pool broke)."""
+        for task, index in batch:
             try:
-                running[pool.submit(_execute_in_worker, task, index)] = task
+                into[pool.submit(_execute_in_worker, task, index)] = task
             except BrokenProcessPool:
                 crashed.append(task.key)
                 return
-            if len(running) >= window:
+            if len(into) >= window:
                 return
 
     # The first tasks are handed to the pool from a thread: a submission that starts a worker
@@ -85,15 +86,10 @@ def run_pool(
     errors: list[BaseException] = []
 
     def start() -> None:
-        for task, index in first:
-            try:
-                started[pool.submit(_execute_in_worker, task, index)] = task
-            except BrokenProcessPool:
-                crashed.append(task.key)
-                return
-            except BaseException as exc:  # re-raised by the study's thread
-                errors.append(exc)
-                return
+        try:
+            submit(iter(first), started)
+        except BaseException as exc:  # re-raised by the study's thread
+            errors.append(exc)
 
     starter = threading.Thread(target=start, name="gpm-study-pool-start", daemon=True)
     try:
@@ -133,7 +129,7 @@ def run_pool(
                 for future in running:
                     future.cancel()
             else:
-                refill()
+                submit(todo, running)
     except BaseException:  # KeyboardInterrupt: do not wait for long tasks
         starter.join()
         _stop_workers(pool)
