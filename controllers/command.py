@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from gpm import InputError
-from gpm.validation import as_array, finite
+from gpm.validation import as_array, finite, shown
 
 
 def control_inputs(t: object, theta_a: npt.ArrayLike) -> tuple[float, np.ndarray]:
@@ -34,7 +34,7 @@ def board_command(u: np.ndarray, t: float, theta_a: np.ndarray, failure: Any = N
     """
     if not math.isfinite(float(u[0] + u[1] + u[2])):
         raise InputError(
-            f"non-finite command {u} at t={t} s from theta_a={theta_a!r}", name="theta_a", value=theta_a
+            f"non-finite command {u} at t={t} s from theta_a={shown(theta_a)}", name="theta_a", value=theta_a
         )
     if failure is not None and t >= failure.time:
         u[failure.motor] = 0.0

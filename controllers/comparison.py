@@ -24,6 +24,7 @@ from controllers.reference import JointReference
 from controllers.strategies import STRATEGIES, make_distribution
 from gpm import TABLE2, Board, Friction, InputError, Robot
 from gpm import simulate as run_simulation
+from gpm.validation import shown
 
 
 @dataclass(frozen=True)
@@ -137,7 +138,7 @@ def _strategies(
 ) -> dict[str, Distribution]:
     if isinstance(strategies, str) or not isinstance(strategies, Sequence):
         raise InputError(
-            f"strategies must be a sequence of names or Distributions, got {strategies!r}",
+            f"strategies must be a sequence of names or Distributions, got {shown(strategies)}",
             name="strategies",
             value=strategies,
             expected=f"e.g. [{', '.join(map(repr, STRATEGIES))}]",
@@ -153,7 +154,7 @@ def _strategies(
             d = s
         else:
             raise InputError(
-                f"strategy {s!r} must be a name ({', '.join(STRATEGIES)}) or a Distribution",
+                f"strategy {shown(s)} must be a name ({', '.join(STRATEGIES)}) or a Distribution",
                 name="strategy",
                 value=s,
             )

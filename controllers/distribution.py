@@ -40,7 +40,7 @@ from controllers import solution_line as line
 from controllers.distribution_result import Box, DistributionResult, Status
 from controllers.feedforward import FeedForward, FeedForwardEquation
 from gpm import DAC_LIMIT, Board, Friction, InputError, Robot
-from gpm.validation import as_array, finite, in_range, integer, per_motor
+from gpm.validation import as_array, finite, in_range, integer, per_motor, shown
 
 SINGULAR_TOL = 1e-2
 """Default ``singular_tol``: a failed motor j's two remaining chains count as singular where
@@ -83,7 +83,7 @@ def weight_matrix(weights: npt.ArrayLike | None) -> np.ndarray | None:
 
     def refuse(cause: Exception | None = None) -> InputError:
         err = InputError(
-            f"weights={weights!r} must be {expected}", name="weights", value=weights, expected=expected
+            f"weights={shown(weights)} must be {expected}", name="weights", value=weights, expected=expected
         )
         err.__cause__ = cause
         return err
@@ -141,7 +141,7 @@ class Distribution:
         if failure is not None:
             if not isinstance(failure, MotorFailure):
                 raise InputError(
-                    f"failure must be a controllers.MotorFailure, got {failure!r}",
+                    f"failure must be a controllers.MotorFailure, got {shown(failure)}",
                     name="failure",
                     value=failure,
                 )

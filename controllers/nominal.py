@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 from gpm import Friction, InputError, Robot, scaled, scaled_friction
+from gpm.validation import shown
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,10 @@ class NominalModel:
             x = getattr(self, name)
             if isinstance(x, bool) or not (isinstance(x, int | float) and math.isfinite(x) and x > 0):
                 raise InputError(
-                    f"nominal {name}={x!r} must be a finite factor > 0", name=name, value=x, expected="> 0"
+                    f"nominal {name}={shown(x)} must be a finite factor > 0",
+                    name=name,
+                    value=x,
+                    expected="> 0",
                 )
 
     def robot(self, truth: Robot) -> Robot:

@@ -13,6 +13,7 @@ from controllers.pinv import PinvDistribution
 from controllers.preload import PreloadDistribution
 from controllers.qp import QPDistribution
 from gpm import Board, Friction, InputError, Robot
+from gpm.validation import shown
 
 CLASSES: dict[str, type[Distribution]] = {
     "paper": PaperDistribution,
@@ -86,7 +87,7 @@ def resolve_distribution(
         return make_distribution(distribution, robot, board, friction)
     if not isinstance(distribution, Distribution):
         raise InputError(
-            f"distribution must be a strategy name or a controllers.Distribution, got {distribution!r}",
+            f"distribution must be a strategy name or a controllers.Distribution, got {shown(distribution)}",
             name="distribution",
             value=distribution,
         )

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from gpm.errors import ParameterError
-from gpm.validation import as_array, finite, positive
+from gpm.validation import as_array, finite, positive, shown
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ class RobotParams:
         except ParameterError as exc:
             finite = exc.expected == "finite"  # type: ignore[attr-defined]
             raise ParameterError(
-                f"base={self.base!r} must {'be finite' if finite else 'hold three (x, y) points [m]'}",
+                f"base={shown(self.base)} must {'be finite' if finite else 'hold three (x, y) points [m]'}",
                 name="base",
                 value=self.base,
                 expected="three finite (x, y) points [m]",
@@ -83,7 +83,7 @@ class RobotParams:
                 or not all(isinstance(x, LinkParams) for x in links)
             ):
                 raise ParameterError(
-                    f"links_a and links_b must each hold three LinkParams, got {name}={links!r}",
+                    f"links_a and links_b must each hold three LinkParams, got {name}={shown(links)}",
                     name=name,
                     value=links,
                     expected="three LinkParams",

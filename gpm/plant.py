@@ -45,7 +45,7 @@ from gpm.errors import ParameterError
 from gpm.friction import TABLE2, Friction
 from gpm.stick_slip import VISCOUS_AT
 from gpm.units import Board
-from gpm.validation import as_array, choice, number, positive, values
+from gpm.validation import as_array, choice, number, positive, shown, values
 
 INTEGRATORS = ("euler", "rk4")
 
@@ -68,7 +68,7 @@ def _three_nonnegative(name: str, value: object, unit: str) -> tuple[float, floa
         c = np.full(3, np.nan)
     if not np.all(c >= 0):
         raise ParameterError(
-            f"plant {name}={value!r} must be 3 finite values >= 0 [{unit}]",
+            f"plant {name}={shown(value)} must be 3 finite values >= 0 [{unit}]",
             name=name,
             value=value,
             expected="3 finite values >= 0",

@@ -24,7 +24,7 @@ from gpm.forward_kinematics import ForwardKinematics, forward_kinematics
 from gpm.params import GPM2002, RobotParams
 from gpm.singularity import Singularity, singularity
 from gpm.urdf import urdf_path, write_urdf
-from gpm.validation import as_array, as_points, in_range
+from gpm.validation import as_array, as_points, in_range, shown
 
 CONSTRAINT_ROWS = np.array([0, 1, 3, 4])
 """Rows x, y of the two 3-D point constraints, in the order of H in eq 18."""
@@ -42,7 +42,7 @@ def _as_modes(modes: npt.ArrayLike) -> np.ndarray:
         m = np.empty(0)
     if m.shape != (3,) or not np.all(np.isin(m, (-1.0, 1.0))):
         raise InputError(
-            f"modes must be three values in {{+1, -1}}, got {modes!r}",
+            f"modes must be three values in {{+1, -1}}, got {shown(modes)}",
             name="modes",
             value=modes,
             expected="(3,) of +-1",

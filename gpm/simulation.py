@@ -35,8 +35,9 @@ from gpm.integrator import Integrator, check_friction_stiffness
 from gpm.plant import PlantParams
 from gpm.robot import Robot
 from gpm.simulation_result import SimulationResult
+from gpm.trajectory import Trajectory
 from gpm.units import torque_of
-from gpm.validation import as_array, integer, positive
+from gpm.validation import as_array, integer, positive, shown
 
 _F64 = np.dtype(np.float64)  # the native float64 descriptor (other byte orders take the slow path)
 
@@ -104,9 +105,17 @@ def simulate(
         raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot)
     if not callable(controller):
         raise InputError(
-            f"controller must be callable as controller(t, theta_a), got {controller!r}",
+            f"controller must be callable as controller(t, theta_a), got {shown(controller)}",
             name="controller",
             value=controller,
+        )
+    if isinstance(duration, Trajectory):  # simulate(robot, controller, traj): the usual slip
+        raise InputError(
+            f"duration must be a number [s], got a Trajectory: pass its duration "
+            f"(trajectory.duration = {duration.duration:g} s)",
+            name="duration",
+            value=duration,
+            expected="a number [s]",
         )
     duration = positive("duration", duration, "s")
     integer("seed", seed, minimum=0)
@@ -193,7 +202,9 @@ def _command(u: npt.ArrayLike, t: float) -> tuple[float, float, float]:
         u0, u1, u2 = float(u0), float(u1), float(u2)
     except (TypeError, ValueError) as exc:
         raise InputError(
-            f"controller must return 3 commands [counts] at t={t:.6g} s, got {u!r}", name="command", value=u
+            f"controller must return 3 commands [counts] at t={t:.6g} s, got {shown(u)}",
+            name="command",
+            value=u,
         ) from exc
     if not (math.isfinite(u0) and math.isfinite(u1) and math.isfinite(u2)):
         raise InputError(

@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from gpm.errors import InputError
 from gpm.kinematics import JointTrajectory
-from gpm.validation import as_array
+from gpm.validation import as_array, shown
 from gpm.workspace import MIN_SINE, check_workspace
 
 Evaluate = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -80,7 +80,7 @@ class Trajectory:
             )
         if self.evaluate is not None and not callable(self.evaluate):
             raise InputError(
-                f"trajectory evaluate must be callable or None, got {self.evaluate!r}",
+                f"trajectory evaluate must be callable or None, got {shown(self.evaluate)}",
                 name="evaluate",
                 value=self.evaluate,
             )
@@ -157,7 +157,7 @@ class Trajectory:
         tt = np.atleast_1d(tt)
         if tt.ndim != 1 or not np.all(np.isfinite(tt)):
             raise InputError(
-                f"t must be a finite time or 1-D array of finite times [s], got {t!r}",
+                f"t must be a finite time or 1-D array of finite times [s], got {shown(t)}",
                 name="t",
                 value=t,
                 expected="finite times [s]",

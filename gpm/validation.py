@@ -10,6 +10,7 @@ a string and ``np.asarray(1j, float)`` would drop an imaginary part silently.
 from __future__ import annotations
 
 import math
+import reprlib
 from collections.abc import Sequence
 
 import numpy as np
@@ -19,20 +20,29 @@ from gpm.errors import GpmError, InputError
 
 _NUMERIC_KINDS = frozenset("iuf")  # signed and unsigned integers, floats (not bool, complex, text)
 
+_SHOWN = reprlib.Repr()  # keyword arguments only from Python 3.12
+_SHOWN.maxstring = _SHOWN.maxother = 80
+
+
+def shown(value: object) -> str:
+    """``repr(value)`` cut to about 80 characters, for messages (a whole trajectory or log passed
+    by mistake would otherwise fill the screen)."""
+    return _SHOWN.repr(value)
+
 
 def _numeric(x: npt.ArrayLike, name: str, expected: str, error: type[GpmError]) -> np.ndarray:
     """``x`` as an array of a real numeric dtype, or ``error``."""
     if isinstance(x, str | bytes):
-        raise error(f"{name} must be numeric, got {x!r} (text)", name=name, value=x, expected=expected)
+        raise error(f"{name} must be numeric, got {shown(x)} (text)", name=name, value=x, expected=expected)
     try:
         arr = np.asarray(x)
     except (TypeError, ValueError) as exc:  # ragged sequences
-        raise error(f"{name} must be numeric, got {x!r}", name=name, value=x, expected=expected) from exc
+        raise error(f"{name} must be numeric, got {shown(x)}", name=name, value=x, expected=expected) from exc
     if arr.dtype.kind not in _NUMERIC_KINDS:
         what = {"b": "booleans", "c": "complex numbers", "U": "text", "S": "text", "O": "objects"}
         kind = what.get(arr.dtype.kind, arr.dtype.name)
         raise error(
-            f"{name} must be numeric, got {x!r} ({kind}; expected real numbers, {expected})",
+            f"{name} must be numeric, got {shown(x)} ({kind}; expected real numbers, {expected})",
             name=name,
             value=x,
             expected=expected,
@@ -53,7 +63,7 @@ def _finite(arr: np.ndarray, name: str, error: type[GpmError]) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
         raise error(
-            f"{name} contains NaN or inf (first at index {bad}): {arr!r}",
+            f"{name} contains NaN or inf (first at index {bad}): {shown(arr)}",
             name=name,
             value=arr,
             expected="finite",
@@ -107,7 +117,7 @@ def number(name: str, value: object, unit: str, error: type[GpmError] = InputErr
     """``value`` as a float (an int or a float, not text, bool or complex), or ``error``."""
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise error(
-            f"{name} must be a number [{unit}], got {value!r} ({type(value).__name__})",
+            f"{name} must be a number [{unit}], got {shown(value)} ({type(value).__name__})",
             name=name,
             value=value,
             expected=f"a number [{unit}]",
@@ -121,7 +131,7 @@ def finite(name: str, value: object, unit: str, error: type[GpmError] = InputErr
         return value
     x = number(name, value, unit, error)
     if not math.isfinite(x):
-        raise error(f"{name}={value!r} {unit} must be finite", name=name, value=value, expected="finite")
+        raise error(f"{name}={shown(value)} {unit} must be finite", name=name, value=value, expected="finite")
     return x
 
 
@@ -134,7 +144,7 @@ def positive(
     if not (math.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)):
         valid = ">= 0" if allow_zero else "> 0"
         raise error(
-            f"{name}={value!r} {unit} must be finite and {valid}",
+            f"{name}={shown(value)} {unit} must be finite and {valid}",
             name=name,
             value=value,
             expected=f"finite, {valid}",
@@ -146,7 +156,7 @@ def at_most(name: str, value: float, limit: float, unit: str, error: type[GpmErr
     """``value`` if it is <= ``limit``, else ``error`` (guards sizes that would exhaust memory)."""
     if value > limit:
         raise error(
-            f"{name}={value!r} {unit} is above the largest accepted {limit:g} {unit}",
+            f"{name}={shown(value)} {unit} is above the largest accepted {limit:g} {unit}",
             name=name,
             value=value,
             expected=f"<= {limit:g}",
@@ -174,7 +184,7 @@ def in_range(
         valid = f"{'[' if closed[0] else '('}{lo:g}, {hi:g}{']' if closed[1] else ')'}"
         unit_text, note = (f" {unit}" if unit else ""), (f" ({meaning})" if meaning else "")
         raise error(
-            f"{name}={value!r}{unit_text} must be in {valid}{note}",
+            f"{name}={shown(value)}{unit_text} must be in {valid}{note}",
             name=name,
             value=value,
             expected=valid,
@@ -192,7 +202,7 @@ def integer(
         or not isinstance(value, int | np.integer)
         or (minimum is not None and value < minimum)
     ):
-        raise error(f"{name}={value!r} must be {valid}", name=name, value=value, expected=valid)
+        raise error(f"{name}={shown(value)} must be {valid}", name=name, value=value, expected=valid)
     return int(value)
 
 
@@ -200,7 +210,7 @@ def choice(name: str, value: object, choices: Sequence[str], error: type[GpmErro
     """``value`` if it is one of the strings ``choices``, else ``error`` listing them."""
     if not isinstance(value, str) or value not in choices:
         raise error(
-            f"{name}={value!r} must be one of {tuple(choices)}",
+            f"{name}={shown(value)} must be one of {tuple(choices)}",
             name=name,
             value=value,
             expected=f"one of {list(choices)}",
@@ -232,7 +242,7 @@ def per_motor(
     if not np.all(ok):
         valid = ">= 0" if allow_zero else "> 0"
         raise error(
-            f"{name}={value!r} {unit} must be {'' if allow_inf else 'finite and '}{valid}",
+            f"{name}={shown(value)} {unit} must be {'' if allow_inf else 'finite and '}{valid}",
             name=name,
             value=value,
             expected=valid,

@@ -127,6 +127,17 @@ def theta_at(p=P):
             r"does not close the loops",
         ),
         (
+            lambda: gpm.simulate(ROBOT, lambda t, y: (0, 0, 0), gpm.preset("line-0.2"), p0=P),
+            gpm.InputError,
+            r"^duration must be a number \[s\], got a Trajectory: pass its duration "
+            r"\(trajectory.duration = 1\.\d+ s\)$",
+        ),
+        (
+            lambda: gpm.simulate(ROBOT, lambda t, y: (0, 0, 0), np.arange(5000.0).reshape(-1, 2), p0=P),
+            gpm.InputError,
+            r"^duration must be a number \[s\], got array\(\[[\s\S]{20,90}\) \(ndarray\)$",  # cut
+        ),
+        (
             lambda: gpm.simulate(ROBOT, lambda t, y: (0, 0, 0), 1e9, p0=P),
             gpm.InputError,
             r"duration=1000000000\.0 s is 500000000000 control periods, above the largest accepted 10000000",
