@@ -33,7 +33,7 @@ import pinocchio as pin
 
 from gpm import TABLE2, Board, Friction, InputError, Robot
 from gpm import kinematics as kin
-from gpm.validation import as_array, as_points
+from gpm.validation import as_array, as_points, instance
 
 
 class FeedForwardEquation(NamedTuple):
@@ -87,23 +87,12 @@ class FeedForward:
     """
 
     def __init__(self, robot: Robot, board: Board | None = None, friction: Friction | None = None) -> None:
-        if not isinstance(robot, Robot):
-            raise InputError(
-                f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot
-            )
+        instance("robot", robot, Robot)
         self.robot = robot
         self.board = Board() if board is None else board
-        if not isinstance(self.board, Board):
-            raise InputError(
-                f"board must be a gpm.Board, got {type(board).__name__}", name="board", value=board
-            )
+        instance("board", self.board, Board)
         self.friction_model = TABLE2 if friction is None else friction
-        if not isinstance(self.friction_model, Friction):
-            raise InputError(
-                f"friction must be a gpm.Friction, got {type(friction).__name__}",
-                name="friction",
-                value=friction,
-            )
+        instance("friction", self.friction_model, Friction)
         self.data = robot.model.createData()
 
     def equations(

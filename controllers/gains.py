@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from gpm import Board, ParameterError
-from gpm.validation import positive
+from gpm.validation import instance, positive
 
 
 @dataclass(frozen=True)
@@ -29,10 +29,7 @@ class PDGains:
 
     def to_si(self, board: Board) -> tuple[float, float]:
         """(Kp [N m/rad], Kd [N m s/rad]) by :meth:`gpm.Board.gains_to_si`."""
-        if not isinstance(board, Board):
-            raise ParameterError(
-                f"board must be a gpm.Board, got {type(board).__name__}", name="board", value=board
-            )
+        instance("board", board, Board, ParameterError)
         return board.gains_to_si(self.kp, self.kd)
 
     @classmethod

@@ -41,8 +41,8 @@ from controllers.distribution_result import DistributionResult
 from controllers.reference import JointReference
 from controllers.strategies import resolve_distribution
 from controllers.velocity_observer import VelocityObserver
-from gpm import TABLE2, Board, Friction, InputError, Robot
-from gpm.validation import as_array, choice
+from gpm import TABLE2, Board, Friction, Robot
+from gpm.validation import as_array, choice, instance
 
 FRICTION_VELOCITIES = ("desired", "estimated")
 
@@ -103,19 +103,10 @@ class ModelBasedController:
         distribution: str | Distribution = "qp",
         friction_velocity: str = "desired",
     ) -> None:
-        if not isinstance(robot, Robot):
-            raise InputError(
-                f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot
-            )
+        instance("robot", robot, Robot)
         self.board = Board() if board is None else board
-        if not isinstance(self.board, Board):
-            raise InputError(
-                f"board must be a gpm.Board, got {type(board).__name__}", name="board", value=board
-            )
-        if not isinstance(gains, CTCGains):
-            raise InputError(
-                f"gains must be a controllers.CTCGains, got {type(gains).__name__}", name="gains", value=gains
-            )
+        instance("board", self.board, Board)
+        instance("gains", gains, CTCGains)
         self.robot = robot
         self.friction = TABLE2 if friction is None else friction
         self.gains = gains.check_period(self.board.period)

@@ -24,8 +24,8 @@ import numpy.typing as npt
 from controllers.command import board_command, control_inputs
 from controllers.gains import PAPER_GAINS, PDGains
 from controllers.reference import JointReference
-from gpm import Board, InputError, Robot
-from gpm.validation import choice
+from gpm import Board, Robot
+from gpm.validation import choice, instance
 
 DERIVATIVES = ("difference", "velocity")
 
@@ -50,20 +50,11 @@ class PD:
         gains: PDGains = PAPER_GAINS,
         derivative: str = "difference",
     ) -> None:
-        if not isinstance(robot, Robot):
-            raise InputError(
-                f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot
-            )
-        if not isinstance(gains, PDGains):
-            raise InputError(
-                f"gains must be a PDGains, got {type(gains).__name__}", name="gains", value=gains
-            )
+        instance("robot", robot, Robot)
+        instance("gains", gains, PDGains)
         self.robot = robot
         self.board = Board() if board is None else board
-        if not isinstance(self.board, Board):
-            raise InputError(
-                f"board must be a gpm.Board, got {type(board).__name__}", name="board", value=board
-            )
+        instance("board", self.board, Board)
         self.gains = gains
         self.derivative = choice("derivative", derivative, DERIVATIVES)
         self.reference = JointReference(trajectory, robot, self.board.period)

@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from gpm.errors import ParameterError
 from gpm.units import Board
-from gpm.validation import as_array, positive, values
+from gpm.validation import as_array, instance, positive, values
 
 
 def friction(v: float, d: float, fs: float, fv: float, band: float = 0.0) -> float:
@@ -170,10 +170,7 @@ TABLE2 = Friction.from_table2(
 
 def scaled_friction(friction: Friction, fv: float = 1.0, fs: float = 1.0, d: float = 1.0) -> Friction:
     """A copy of ``friction`` with fv, fs and d multiplied by the given factors (finite, >= 0)."""
-    if not isinstance(friction, Friction):
-        raise ParameterError(
-            f"friction must be a gpm.Friction, got {type(friction).__name__}", name="friction", value=friction
-        )
+    instance("friction", friction, Friction, ParameterError)
     fv, fs = (
         positive(f"factor {k}", x, "", allow_zero=True, error=ParameterError)
         for k, x in (("fv", fv), ("fs", fs))

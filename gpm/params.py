@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from gpm.errors import ParameterError
-from gpm.validation import as_array, finite, positive, shown
+from gpm.validation import as_array, finite, instance, positive, shown
 
 
 @dataclass(frozen=True)
@@ -145,10 +145,7 @@ def scaled(params: RobotParams, mass: float = 1.0, inertia: float = 1.0, com: fl
 
     Used to give a controller a nominal model that differs from the plant's truth in a stated way.
     """
-    if not isinstance(params, RobotParams):
-        raise ParameterError(
-            f"params must be a gpm.RobotParams, got {type(params).__name__}", name="params", value=params
-        )
+    instance("params", params, RobotParams, ParameterError)
     mass, inertia = (
         positive(f"factor {k}", x, "", error=ParameterError)
         for k, x in (("mass", mass), ("inertia", inertia))

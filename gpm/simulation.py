@@ -37,7 +37,7 @@ from gpm.robot import Robot
 from gpm.simulation_result import SimulationResult
 from gpm.trajectory import Trajectory
 from gpm.units import torque_of
-from gpm.validation import as_array, integer, positive, shown
+from gpm.validation import as_array, instance, integer, positive, shown
 
 _F64 = np.dtype(np.float64)  # the native float64 descriptor (other byte orders take the slow path)
 
@@ -97,12 +97,8 @@ def simulate(
             (:func:`gpm.integrator.check_friction_stiffness`).
     """
     plant = PlantParams() if plant is None else plant
-    if not isinstance(plant, PlantParams):
-        raise InputError(
-            f"plant must be a gpm.PlantParams, got {type(plant).__name__}", name="plant", value=plant
-        )
-    if not isinstance(robot, Robot):
-        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot)
+    instance("plant", plant, PlantParams)
+    instance("robot", robot, Robot)
     if not callable(controller):
         raise InputError(
             f"controller must be callable as controller(t, theta_a), got {shown(controller)}",

@@ -12,11 +12,14 @@ from __future__ import annotations
 import math
 import reprlib
 from collections.abc import Sequence
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 from gpm.errors import GpmError, InputError
+
+T = TypeVar("T")
 
 _NUMERIC_KINDS = frozenset("iuf")  # signed and unsigned integers, floats (not bool, complex, text)
 
@@ -28,6 +31,17 @@ def shown(value: object) -> str:
     """``repr(value)`` cut to about 80 characters, for messages (a whole trajectory or log passed
     by mistake would otherwise fill the screen)."""
     return _SHOWN.repr(value)
+
+
+def instance(name: str, value: T, cls: type, error: type[GpmError] = InputError) -> T:
+    """``value`` if it is a ``cls``, else ``error`` naming the expected class by its package
+    (``robot must be a gpm.Robot, got str``)."""
+    if not isinstance(value, cls):
+        label = f"{cls.__module__.partition('.')[0]}.{cls.__qualname__}"
+        raise error(
+            f"{name} must be a {label}, got {type(value).__name__}", name=name, value=value, expected=label
+        )
+    return value
 
 
 def _numeric(x: npt.ArrayLike, name: str, expected: str, error: type[GpmError]) -> np.ndarray:

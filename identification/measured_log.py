@@ -13,7 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from gpm import InputError, Robot
+from gpm import Robot
+from gpm.validation import instance
 from identification.full_method import FullResult, identify_full
 from identification.paper_method import PaperResult, identify_paper
 from identification.records import full_record, paper_record
@@ -86,8 +87,7 @@ def identify_log(
         IdentificationError: the data do not identify the parameters (named).
     """
     robot = Robot() if robot is None else robot
-    if not isinstance(robot, Robot):
-        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot)
+    instance("robot", robot, Robot)
     samples = from_log(log, robot, cutoff=cutoff, command_limit=command_limit)
     return LogReport(
         source=str(source),

@@ -26,6 +26,7 @@ from collections.abc import Callable
 from types import MappingProxyType
 
 from gpm import Controller, InputError, PlantParams, Robot, Trajectory, check_workspace, preset, simulate
+from gpm.validation import instance
 from identification import excitation as exc
 from identification import inertial
 from identification.full_method import identify_full
@@ -86,8 +87,7 @@ def identify(
     """
     say = progress if progress is not None else (lambda message: None)
     robot = Robot() if robot is None else robot
-    if not isinstance(robot, Robot):
-        raise InputError(f"robot must be a gpm.Robot, got {type(robot).__name__}", name="robot", value=robot)
+    instance("robot", robot, Robot)
     if controller_factory is None or not callable(controller_factory):
         raise InputError(
             "controller_factory(trajectory, robot) -> controller is required (e.g. controllers.AugmentedPD); "

@@ -138,6 +138,11 @@ def theta_at(p=P):
             r"^duration must be a number \[s\], got array\(\[[\s\S]{20,90}\) \(ndarray\)$",  # cut
         ),
         (
+            lambda: controllers.PD(gpm.preset("line-0.2"), ROBOT, gains="paper"),
+            gpm.InputError,
+            r"^gains must be a controllers.PDGains, got str$",
+        ),
+        (
             lambda: gpm.simulate(ROBOT, lambda t, y: (0, 0, 0), 1e9, p0=P),
             gpm.InputError,
             r"duration=1000000000\.0 s is 500000000000 control periods, above the largest accepted 10000000",

@@ -25,7 +25,7 @@ import numpy as np
 
 from gpm import DependencyError, InputError, Robot, SimulationResult, Trajectory
 from gpm import kinematics as kin
-from gpm.validation import positive
+from gpm.validation import instance, positive
 
 ERROR_WINDOW = 2.5
 """Half-width of the error inset, in units of the run's largest tracking error."""
@@ -72,12 +72,7 @@ class Replay:
         title: str = "",
         size: tuple[float, float] = (8.0, 5.0),
     ) -> None:
-        if not isinstance(result, SimulationResult):
-            raise InputError(
-                f"result must be a gpm.SimulationResult, got {type(result).__name__}",
-                name="result",
-                value=result,
-            )
+        instance("result", result, SimulationResult)
         self.speed = positive("speed", speed, "x real time")
         self.fps = positive("fps", fps, "frames/s")
         self.result = result
